@@ -1,0 +1,272 @@
+"""One on-disk format for all demonstration data: ``NAME.npz`` + ``NAME.json`` sidecar.
+
+The NPZ holds numeric arrays (trial lists are stored concatenated with an ``offsets`` array);
+the JSON sidecar holds ``format``, ``format_version``, ``kind``, ``units``, joint / pad names,
+``sampling_rate_hz``, ``synthetic``, ``provenance`` and the SHA-256 of the NPZ. The format is
+documented in ``docs/datasets.md``. :func:`load` validates everything and raises
+:class:`DataFormatError` naming the problem.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Union
+
+import numpy as np
+
+from drake_prosthesis.datasets.data import (
+    ForceTrial, HandoverForceData, KinematicGraspData, KinematicTrial, ProsthesisDemo,
+    ProsthesisDemoData, StaticGraspData,
+)
+from drake_prosthesis.datasets.hand_model import (
+    GLOVE_JOINTS_16, HUMAN_JOINTS_22, PRESSURE_PADS_18,
+)
+from drake_prosthesis.errors import UserError
+
+FORMAT = "drake_prosthesis.demonstrations"
+FORMAT_VERSION = 1
+AnyData = Union[StaticGraspData, KinematicGraspData, HandoverForceData, ProsthesisDemoData]
+
+
+class DataFormatError(UserError, ValueError):
+    """A demonstration file is malformed; the message names the file and the problem."""
+
+
+# kind -> (per-sample arrays: name -> (columns, unit)), per-trial fields: name -> dtype
+_SAMPLE_ARRAYS = {
+    "static": {"postures": (16, "rad"), "object_diameter_m": (None, "m"),
+               "hand_length_m": (None, "m")},
+    "kinematic": {"times": (None, "s"), "joints": (22, "rad"), "hand_pose": (7, "m|1")},
+    "handover": {"times": (None, "s"), "forces": (18, "N")},
+    "prosthesis_demos": {"times": (None, "s"), "joints": (16, "rad"), "middle_tip": (3, "m"),
+                         "thumb_tip": (3, "m"), "wrist_rpy": (3, "rad")},
+}
+_TRIAL_FIELDS = {
+    "static": {"grasp_type": str, "object_name": str, "subject": int, "repetition": int},
+    "kinematic": {"grasp_type": str, "grasp_group": str, "approach": str, "object_name": str,
+                  "subject": int, "hand_length_m": float, "repetition": int},
+    "handover": {"grasp_type": str, "object_name": str, "fill_level": str,
+                 "object_mass_kg": float, "subject": int, "role": str},
+    "prosthesis_demos": {"middle_finger_length_m": float, "thumb_length_m": float,
+                         "object_name": str, "approach": str, "subject": int,
+                         "hand_length_m": float, "repetition": int},
+}
+_NAMES = {"static": ("joint_names", GLOVE_JOINTS_16),
+          "kinematic": ("joint_names", HUMAN_JOINTS_22),
+          "handover": ("pad_names", PRESSURE_PADS_18),
+          "prosthesis_demos": ("joint_names", GLOVE_JOINTS_16)}
+_CLASSES = {StaticGraspData: "static", KinematicGraspData: "kinematic",
+            HandoverForceData: "handover", ProsthesisDemoData: "prosthesis_demos"}
+_TRIAL_CLASSES = {"kinematic": KinematicTrial, "handover": ForceTrial,
+                  "prosthesis_demos": ProsthesisDemo}
+
+
+def _paths(path: str | Path) -> tuple[Path, Path]:
+    p = Path(path)
+    if p.suffix in (".npz", ".json"):
+        p = p.with_suffix("")
+    return p.with_suffix(".npz"), p.with_suffix(".json")
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    return x
+
+
+def kind_of(data: AnyData) -> str:
+    """'static', 'kinematic', 'handover' or 'prosthesis_demos'."""
+    try:
+        return _CLASSES[type(data)]
+    except KeyError:
+        raise TypeError(f"cannot save a {type(data).__name__}") from None
+
+
+def save(data: AnyData, path: str | Path) -> Path:
+    """Write ``data`` as ``path.npz`` + ``path.json``; returns the NPZ path.
+
+    The file is validated on the way out with the same checks :func:`load` applies.
+    """
+    kind = kind_of(data)
+    npz_path, json_path = _paths(path)
+    npz_path.parent.mkdir(parents=True, exist_ok=True)
+    arrays: dict[str, np.ndarray] = {}
+    if kind == "static":
+        for k in _SAMPLE_ARRAYS[kind]:
+            arrays[k] = np.asarray(getattr(data, k), dtype=float)
+        n_items = len(data.postures)
+        for k, typ in _TRIAL_FIELDS[kind].items():
+            arrays[k] = np.asarray(getattr(data, k), dtype=typ if typ is not str else "U")
+    else:
+        trials = data.trials
+        n_items = len(trials)
+        lengths = [len(t.times) for t in trials]
+        arrays["offsets"] = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+        for k, (cols, _) in _SAMPLE_ARRAYS[kind].items():
+            parts = [np.asarray(getattr(t, k), dtype=float) for t in trials]
+            shape = (0,) if cols is None else (0, cols)
+            arrays[k] = np.concatenate(parts) if parts else np.zeros(shape)
+        for k, typ in _TRIAL_FIELDS[kind].items():
+            arrays[k] = np.asarray([getattr(t, k) for t in trials],
+                                   dtype=typ if typ is not str else "U")
+    _validate_arrays(kind, arrays, n_items, str(npz_path))
+    with open(npz_path, "wb") as fh:
+        np.savez_compressed(fh, **arrays)
+    meta = dict(data.metadata)
+    names_key, names = _NAMES[kind]
+    meta.setdefault(names_key, list(names))
+    if kind == "prosthesis_demos":
+        meta.setdefault("joint_names", list(GLOVE_JOINTS_16))
+    units = {k: u for k, (_, u) in _SAMPLE_ARRAYS[kind].items()}
+    units.update(meta.get("units", {}))
+    meta.update({
+        "format": FORMAT, "format_version": FORMAT_VERSION, "kind": kind,
+        "units": units, "count": n_items,
+        "npz_sha256": hashlib.sha256(npz_path.read_bytes()).hexdigest(),
+    })
+    meta.setdefault("synthetic", False)
+    json_path.write_text(json.dumps(_jsonable(meta), indent=1, sort_keys=True))
+    return npz_path
+
+
+def _validate_arrays(kind: str, arrays: dict, n_items: int, where: str) -> None:
+    need = list(_SAMPLE_ARRAYS[kind]) + list(_TRIAL_FIELDS[kind])
+    if kind != "static":
+        need.append("offsets")
+    missing = [k for k in need if k not in arrays]
+    if missing:
+        raise DataFormatError(f"{where}: missing array(s) {missing}")
+    n_samples = n_items
+    if kind != "static":
+        off = np.asarray(arrays["offsets"])
+        if off.shape != (n_items + 1,) or off[0] != 0 or np.any(np.diff(off) < 1):
+            raise DataFormatError(f"{where}: 'offsets' must be (n_trials+1,) increasing from 0 "
+                                  "with at least one sample per trial")
+        n_samples = int(off[-1])
+    for k, (cols, _) in _SAMPLE_ARRAYS[kind].items():
+        a = np.asarray(arrays[k])
+        want = (n_samples,) if cols is None else (n_samples, cols)
+        if a.shape != want:
+            raise DataFormatError(f"{where}: array '{k}' has shape {a.shape}, expected {want}")
+        if not np.issubdtype(a.dtype, np.number):
+            raise DataFormatError(f"{where}: array '{k}' is not numeric")
+        bad = ~np.isfinite(a)
+        if bad.any():
+            row = int(np.argwhere(bad)[0][0])
+            raise DataFormatError(f"{where}: array '{k}' contains NaN/inf (first at row {row})")
+    for k in _TRIAL_FIELDS[kind]:
+        if np.asarray(arrays[k]).shape != (n_items,):
+            raise DataFormatError(f"{where}: array '{k}' has shape {np.asarray(arrays[k]).shape}"
+                                  f", expected ({n_items},)")
+    # plausibility of units: angles in rad, not degrees; lengths in m, not mm
+    for k, (_, unit) in _SAMPLE_ARRAYS[kind].items():
+        a = np.asarray(arrays[k])
+        if a.size == 0:
+            continue
+        if unit == "rad" and np.abs(a).max() > 2 * np.pi:
+            raise DataFormatError(f"{where}: '{k}' reaches {np.abs(a).max():.1f}; angles must "
+                                  "be in rad (this looks like degrees)")
+        if unit == "m" and k != "hand_pose" and np.abs(a).max() > 2.0:
+            raise DataFormatError(f"{where}: '{k}' reaches {np.abs(a).max():.1f}; lengths must "
+                                  "be in m (this looks like mm)")
+    if kind == "static" and np.any(np.asarray(arrays["hand_length_m"]) <= 0):
+        raise DataFormatError(f"{where}: 'hand_length_m' must be positive")
+    if kind != "static":
+        t = np.asarray(arrays["times"])
+        off = np.asarray(arrays["offsets"])
+        for i in range(n_items):
+            if np.any(np.diff(t[off[i]:off[i + 1]]) <= 0):
+                raise DataFormatError(f"{where}: 'times' of trial {i} are not increasing")
+    if kind == "kinematic" and n_samples:
+        qn = np.linalg.norm(np.asarray(arrays["hand_pose"])[:, 3:], axis=1)
+        if np.abs(qn - 1).max() > 1e-3:
+            raise DataFormatError(f"{where}: 'hand_pose' quaternions (columns 3-6) must be unit")
+
+
+def _check_meta(kind: str, meta: dict, where: str) -> None:
+    names_key, names = _NAMES[kind]
+    got = meta.get(names_key)
+    if got is None:
+        raise DataFormatError(f"{where}: sidecar lacks '{names_key}'")
+    if list(got) != list(names):
+        missing = [n for n in names if n not in got]
+        extra = [n for n in got if n not in names]
+        if missing or extra:
+            raise DataFormatError(f"{where}: '{names_key}' missing {missing}, unexpected {extra}")
+        raise DataFormatError(f"{where}: '{names_key}' are in the wrong order; expected {names}")
+    units = meta.get("units", {})
+    for k, (_, unit) in _SAMPLE_ARRAYS[kind].items():
+        if k in units and units[k] != unit:
+            raise DataFormatError(f"{where}: unit of '{k}' is {units[k]!r}, expected {unit!r}")
+
+
+def load(path: str | Path, verify_hash: bool = True) -> AnyData:
+    """Read a file written by :func:`save` (either of the two paths, or the stem).
+
+    Raises
+    ------
+    DataFormatError
+        Missing file or sidecar, unknown format/kind, missing joints, NaNs, wrong units or
+        shapes, a changed NPZ (hash mismatch) -- the message says which.
+    """
+    npz_path, json_path = _paths(path)
+    if not npz_path.exists():
+        raise DataFormatError(f"{npz_path}: no such file")
+    if not json_path.exists():
+        raise DataFormatError(f"{npz_path}: sidecar {json_path.name} is missing")
+    try:
+        meta = json.loads(json_path.read_text())
+    except json.JSONDecodeError as err:
+        raise DataFormatError(f"{json_path}: not valid JSON ({err})") from None
+    where = str(npz_path)
+    if meta.get("format") != FORMAT:
+        raise DataFormatError(f"{json_path}: 'format' is {meta.get('format')!r}, "
+                              f"expected {FORMAT!r}")
+    if meta.get("format_version", 0) > FORMAT_VERSION:
+        raise DataFormatError(f"{json_path}: format_version {meta['format_version']} is newer "
+                              f"than this library ({FORMAT_VERSION})")
+    kind = meta.get("kind")
+    if kind not in _SAMPLE_ARRAYS:
+        raise DataFormatError(f"{json_path}: unknown kind {kind!r}; expected one of "
+                              f"{sorted(_SAMPLE_ARRAYS)}")
+    _check_meta(kind, meta, where)
+    raw = npz_path.read_bytes()
+    if verify_hash and meta.get("npz_sha256") and \
+            hashlib.sha256(raw).hexdigest() != meta["npz_sha256"]:
+        raise DataFormatError(f"{where}: contents do not match the sidecar's npz_sha256 "
+                              "(file changed or truncated)")
+    try:
+        with np.load(npz_path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except Exception as err:  # noqa: BLE001 - any unreadable archive
+        raise DataFormatError(f"{where}: not a readable NPZ archive ({err})") from None
+    n_items = len(arrays["offsets"]) - 1 if "offsets" in arrays else \
+        len(arrays.get("postures", []))
+    _validate_arrays(kind, arrays, n_items, where)
+    if kind == "static":
+        return StaticGraspData(
+            postures=arrays["postures"], grasp_type=arrays["grasp_type"].astype(str),
+            object_name=arrays["object_name"].astype(str),
+            object_diameter_m=arrays["object_diameter_m"],
+            hand_length_m=arrays["hand_length_m"], subject=arrays["subject"].astype(int),
+            repetition=arrays["repetition"].astype(int), metadata=meta)
+    off = arrays["offsets"]
+    cls = _TRIAL_CLASSES[kind]
+    trials = []
+    for i in range(n_items):
+        sl = slice(int(off[i]), int(off[i + 1]))
+        kw = {k: arrays[k][sl] for k in _SAMPLE_ARRAYS[kind]}
+        for k, typ in _TRIAL_FIELDS[kind].items():
+            kw[k] = typ(arrays[k][i])
+        trials.append(cls(**kw))
+    container = {"kinematic": KinematicGraspData, "handover": HandoverForceData,
+                 "prosthesis_demos": ProsthesisDemoData}[kind]
+    return container(trials=trials, metadata=meta)
