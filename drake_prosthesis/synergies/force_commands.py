@@ -109,9 +109,13 @@ def _handover_frames(trials) -> Callable[[int], tuple] | None:
             from drake_prosthesis.datasets.grasp_synthesis import HANDOVER_TYPES, synthesize_grasp
             from drake_prosthesis.datasets.objects import get_object
 
-            obj = get_object(tr.object_name)
-            hand = hand_model.HumanHand(hand_len)
-            res = synthesize_grasp(HANDOVER_TYPES[tr.grasp_type], obj, hand)
+            try:
+                obj = get_object(tr.object_name)
+                template = HANDOVER_TYPES[tr.grasp_type]
+            except (KeyError, ValueError):  # no model of this object or type: leave it out
+                cache[i] = None
+                return None
+            res = synthesize_grasp(template, obj, hand_model.HumanHand(hand_len))
             posture, center, mu = res.posture, res.object_p, obj.friction
         pos, nrm = hand_model.pad_frames(np.asarray(posture), hand_len)
         cache[i] = (pos, nrm, None if center is None else np.asarray(center),

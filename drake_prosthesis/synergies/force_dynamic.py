@@ -186,6 +186,10 @@ def time_weighted_contrastive_loss(
 # estimator
 
 
+def _without_epochs(config: dict) -> dict:
+    return {k: v for k, v in config.items() if k not in ("pretrain_epochs", "train_epochs")}
+
+
 def resolve_device(device: str = "auto") -> torch.device:
     """'auto' -> CUDA when available, else CPU; otherwise the named device."""
     if device == "auto":
@@ -422,6 +426,7 @@ class DynamicForceSynergies:
 
     # -- checkpoints -----------------------------------------------------------------------------
     def _checkpoint(self, path: Path, opt, gen, rng, epoch: int) -> None:
+        """Write the training state; only the epoch counts may change before resuming."""
         path.parent.mkdir(parents=True, exist_ok=True)
         state = {
             "format": MODEL_FORMAT,
@@ -444,12 +449,17 @@ class DynamicForceSynergies:
                                weights_only=True)
         except Exception as err:  # noqa: BLE001 - any unreadable file is a user-facing error
             raise UserError(f"{path}: unreadable checkpoint ({err}); delete it to start over")
-        if state.get("data_hash") != self.data_hash_ or state.get("config") != json.dumps(
-            asdict(self.config)
-        ):
+        if state.get("data_hash") != self.data_hash_ or _without_epochs(
+            json.loads(state.get("config", "{}"))
+        ) != _without_epochs(json.loads(json.dumps(asdict(self.config)))):
             raise UserError(
                 f"{path} was written for other data or hyper-parameters; "
                 "delete it or choose another output folder"
+            )
+        total = self.config.pretrain_epochs + self.config.train_epochs
+        if int(state["epoch"]) > total:
+            raise UserError(
+                f"{path} holds {state['epoch']} trained epochs, more than the {total} asked for"
             )
         self.model_.load_state_dict(state["model"])
         opt.load_state_dict(state["optimizer"])

@@ -157,7 +157,7 @@ def compare_epsilon(
     generated_final, demonstrated_final : (n, 18) N.
     grasp_types : (n,) labels.
     frames : ``frames(i) -> (pad_positions (18, 3), pad_normals (18, 3), center (3,) or None,
-        mu)`` for grasp ``i``.
+        mu)`` for grasp ``i``, or ``None`` to leave grasp ``i`` out (no hand pose known).
     """
     g = check_forces(generated_final, "generated_final")
     d = check_forces(demonstrated_final, "demonstrated_final")
@@ -166,17 +166,24 @@ def compare_epsilon(
     labels = np.asarray([str(x) for x in grasp_types], dtype=object)
     if labels.shape != (g.shape[0],):
         raise UserError(f"need one grasp type per pattern ({g.shape[0]}), got {labels.size}")
-    eg, ed = np.zeros(g.shape[0]), np.zeros(g.shape[0])
+    eg, ed = np.full(g.shape[0], np.nan), np.full(g.shape[0], np.nan)
     for i in range(g.shape[0]):
-        pos, nrm, center, mu = frames(i)
+        fr = frames(i)
+        if fr is None:
+            continue
+        pos, nrm, center, mu = fr
         eg[i] = final_force_epsilon(g[i], pos, nrm, mu, center, threshold_n)
         ed[i] = final_force_epsilon(d[i], pos, nrm, mu, center, threshold_n)
+    keep = np.isfinite(eg)
+    if not keep.any():
+        raise UserError("no grasp has a known hand pose for the epsilon check")
+    eg, ed, labels = eg[keep], ed[keep], labels[keep]
     types = list(dict.fromkeys(labels.tolist()))
     return EpsilonComparison(
         generated_mean=float(eg.mean()), demonstrated_mean=float(ed.mean()),
         per_type_generated={t: float(eg[labels == t].mean()) for t in types},
         per_type_demonstrated={t: float(ed[labels == t].mean()) for t in types},
-        n_grasps=int(g.shape[0]),
+        n_grasps=int(keep.sum()),
     )
 
 
