@@ -1,0 +1,486 @@
+"""Ferrari-Canny grasp quality (the epsilon metric) as plain numpy.
+
+The thesis measures grasp quality with the epsilon metric of Ferrari and Canny (1992)
+(sections 3.1.4 and 4.3.4): the radius of the largest ball around the origin of wrench space that
+fits inside the convex hull of the primitive contact wrenches. With linearised friction cones and the
+hull of their *union* (the L1 variant, "sum of normal forces <= 1") it is the smallest distance from
+the origin to a facet of that hull, and 0 when the origin is not strictly inside (no force closure).
+
+``ferrari_canny_l1`` does not enumerate the whole 6-D hull (20 contacts x 8 edges = 160 points have
+about 16 000 facets). It grows an inner polytope from a simplex with the expanding-polytope method
+(as in GJK/EPA collision codes and Zheng's grasp-quality algorithm): repeatedly take the facet of the
+inner polytope closest to the origin, ask for the support point of all wrenches in its normal
+direction, and stop when no wrench lies beyond that facet; then that facet is a facet of the full
+hull and, since the inner polytope lies inside the full hull, it is the closest one. The result is
+the exact minimum facet distance (to ~1e-11 relative), the same number a full Qhull hull gives
+(``ferrari_canny_l1_qhull``, kept as the reference and for benchmarks).
+
+The thesis' robust variant (3.1.4, after Weisz and Allen 2012) averages epsilon over 50 hand poses
+perturbed by +/-10 mm and +/-10 deg: ``robust_epsilon``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+__all__ = [
+    "ROBUST_NUM_SAMPLES",
+    "ROBUST_MAX_TRANSLATION_M",
+    "ROBUST_MAX_ROTATION_RAD",
+    "RobustEpsilon",
+    "primitive_wrenches",
+    "wrench_hull_epsilon",
+    "ferrari_canny_l1",
+    "ferrari_canny_l1_qhull",
+    "robust_epsilon",
+    "perturb_grasp",
+]
+
+# Thesis 3.1.4: "the mean epsilon-metric is calculated over 50 hand poses with a deviation of
+# +/-10 mm and +/-10 deg (Weisz and Allen, 2012)".
+ROBUST_NUM_SAMPLES = 50
+ROBUST_MAX_TRANSLATION_M = 0.010
+ROBUST_MAX_ROTATION_RAD = float(np.deg2rad(10.0))
+
+# Relative tolerance (of the largest wrench coordinate) for "beyond a facet" and for the final
+# "no wrench beyond the closest facet" test.
+_REL_TOL = 1e-11
+
+_INT64_MIN = np.iinfo(np.int64).min
+_ARANGE = np.arange(1 << 16)
+_SENTINEL = _INT64_MIN + _ARANGE
+# Random 64-bit labels per wrench; a ridge is identified by the (wrapping) sum of its vertices'
+# labels, which is independent of vertex order. Collisions have probability ~1e-15 per call.
+_VERTEX_HASH = np.random.default_rng(20240601).integers(1, 2**62, size=1 << 16, dtype=np.int64)
+
+
+@dataclass(frozen=True)
+class RobustEpsilon:
+    """Epsilon over perturbed hand poses (thesis 3.1.4).
+
+    Attributes
+    ----------
+    mean : float
+        Mean epsilon over the samples (the thesis' robust quality).
+    std : float
+        Standard deviation over the samples.
+    nominal : float
+        Epsilon of the unperturbed grasp.
+    samples : numpy.ndarray, shape (n_samples,)
+        Epsilon of each perturbed grasp.
+    """
+
+    mean: float
+    std: float
+    nominal: float
+    samples: np.ndarray
+
+
+def _validate(points, normals, mu, num_edges, torque_scale):
+    points = np.asarray(points, dtype=float)
+    normals = np.asarray(normals, dtype=float)
+    if points.ndim != 2 or points.shape[1] != 3:
+        raise ValueError(f"points must have shape (N, 3), got {points.shape}")
+    if normals.shape != points.shape:
+        raise ValueError(
+            f"normals must have the same shape as points {points.shape}, got {normals.shape}"
+        )
+    if not np.all(np.isfinite(points)):
+        raise ValueError("points contain NaN or infinite values")
+    if not np.all(np.isfinite(normals)):
+        raise ValueError("normals contain NaN or infinite values")
+    lengths = np.linalg.norm(normals, axis=1)
+    if np.any(lengths < 1e-9):
+        raise ValueError("normals contain a zero-length vector")
+    if not np.all(np.abs(lengths - 1.0) < 1e-6):
+        raise ValueError("normals must be unit vectors (pointing into the object)")
+    mu = float(mu)
+    if not np.isfinite(mu) or mu < 0.0:
+        raise ValueError(f"mu (friction coefficient) must be finite and >= 0, got {mu}")
+    if int(num_edges) != num_edges or num_edges < 3:
+        raise ValueError(f"num_edges must be an integer >= 3, got {num_edges}")
+    if torque_scale is not None:
+        torque_scale = float(torque_scale)
+        if not np.isfinite(torque_scale) or torque_scale <= 0.0:
+            raise ValueError(f"torque_scale must be finite and > 0, got {torque_scale}")
+    return points, normals / lengths[:, None], mu, int(num_edges), torque_scale
+
+
+def _default_torque_scale(points: np.ndarray) -> float:
+    rmax = float(np.max(np.linalg.norm(points, axis=1))) if len(points) else 0.0
+    return 1.0 / rmax if rmax > 0.0 else 1.0
+
+
+def _primitive_wrenches(points, normals, mu, num_edges, torque_scale):
+    if torque_scale is None:
+        torque_scale = _default_torque_scale(points)
+    # Tangent basis per contact: cross with the world axis least aligned with the normal.
+    axis = np.zeros_like(normals)
+    axis[np.arange(len(normals)), np.argmin(np.abs(normals), axis=1)] = 1.0
+    t1 = np.cross(normals, axis)
+    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    t2 = np.cross(normals, t1)
+    angles = 2.0 * np.pi * np.arange(num_edges) / num_edges
+    # Cone edges of unit normal force: f = n + mu (cos a t1 + sin a t2).
+    forces = normals[:, None, :] + mu * (
+        np.cos(angles)[None, :, None] * t1[:, None, :] + np.sin(angles)[None, :, None] * t2[:, None, :]
+    )
+    torques = torque_scale * np.cross(points[:, None, :], forces)
+    return np.concatenate([forces, torques], axis=2).reshape(-1, 6)
+
+
+def primitive_wrenches(
+    points: np.ndarray,
+    normals: np.ndarray,
+    mu: float,
+    num_edges: int = 8,
+    torque_scale: float | None = None,
+) -> np.ndarray:
+    """Primitive wrenches of linearised friction cones.
+
+    Parameters
+    ----------
+    points : array, shape (N, 3)
+        Contact points relative to the object's centre of mass, m.
+    normals : array, shape (N, 3)
+        Unit contact normals pointing into the object.
+    mu : float
+        Coulomb friction coefficient, >= 0.
+    num_edges : int
+        Edges per linearised friction cone.
+    torque_scale : float, optional
+        Factor applied to torques, 1/m. Default 1 / (largest contact distance from the centre of mass).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N * num_edges, 6)
+        Rows ``[f, torque_scale * (p x f)]`` for each cone edge ``f`` of unit normal force.
+    """
+    return _primitive_wrenches(*_validate(points, normals, mu, num_edges, torque_scale))
+
+
+def _initial_simplex(w: np.ndarray) -> np.ndarray | None:
+    """Seven affinely independent wrenches (greedy, largest spread), or None if w is flat."""
+    scale = float(np.abs(w).max())
+    d = w - w.mean(axis=0)
+    idx = [int(np.argmax(np.einsum("ij,ij->i", d, d)))]
+    base = w[idx[0]]
+    basis = np.zeros((0, 6))
+    r = w - base
+    for _ in range(6):
+        res = r - (r @ basis.T) @ basis
+        n2 = np.einsum("ij,ij->i", res, res)
+        j = int(np.argmax(n2))
+        if n2[j] <= (1e-9 * scale) ** 2:
+            return None
+        idx.append(j)
+        basis = np.vstack([basis, res[j] / np.sqrt(n2[j])])
+    return np.array(idx)
+
+
+def _epa_epsilon(w: np.ndarray, rel_tol: float = _REL_TOL) -> float:
+    """Minimum origin-to-facet distance of conv(w) (0 if the origin is not strictly inside).
+
+    Expanding-polytope method on a simplicial inner polytope. Facets are stored as rows
+    ``[u, -b]`` (unit outward normal ``u``, offset ``b``), with their 6 vertex indices and the
+    neighbour across each vertex. Raises RuntimeError when it cannot certify a result.
+    """
+    m = len(w)
+    if m > len(_VERTEX_HASH):
+        raise RuntimeError("too many wrenches for the expanding-polytope method")
+    simplex = _initial_simplex(w)
+    if simplex is None:  # wrenches do not span 6-D affinely: origin cannot be interior
+        return 0.0
+    cap = 256 + 60 * m
+    wa = np.empty((m, 7))
+    wa[:, :6] = w
+    wa[:, 6] = 1.0
+    centre = w[simplex].mean(axis=0)
+    verts = np.empty((cap, 6), np.int64)
+    nbrs = np.empty((cap, 6), np.int64)
+    eqs = np.empty((cap, 7))
+    where = {int(v): i for i, v in enumerate(simplex)}
+    for f in range(7):
+        verts[f] = np.delete(simplex, f)
+        nbrs[f] = [where[int(v)] for v in verts[f]]
+    rel = w[verts[:7]] - centre
+    n = np.linalg.solve(rel, np.ones((7, 6, 1)))[..., 0]
+    norm = np.sqrt(np.einsum("ij,ij->i", n, n))
+    eqs[:7, :6] = n / norm[:, None]
+    eqs[:7, 6] = -(eqs[:7, :6] @ centre + 1.0 / norm)
+    neg_offset = eqs[:, 6]
+    nbrs_flat = nbrs.reshape(-1)
+    dead = np.zeros(7)
+    dead[6] = -np.inf
+    labels = _VERTEX_HASH[:m]
+    tol = rel_tol * float(np.abs(w).max())
+    nf = nalive = 7
+    for _ in range(m + 1):
+        k = neg_offset[:nf].argmax()  # facet closest to the origin (or origin beyond it)
+        heights = wa @ eqs[k]
+        j = heights.argmax()
+        if heights[j] <= tol:  # no wrench beyond facet k: it is a facet of the full hull
+            offset = -float(neg_offset[k])
+            return offset if offset > tol else 0.0
+        dist = eqs[:nf] @ wa[j]
+        visible = dist > tol
+        vis = visible.nonzero()[0]
+        nb = nbrs.take(vis, 0)
+        ai, ci = (~visible.take(nb)).nonzero()
+        a_f = vis.take(ai)  # visible facet on the horizon
+        b_f = nb[ai, ci]  # hidden facet across the horizon ridge
+        kn = len(a_f)
+        nf2 = nf + kn
+        if nf2 > cap or kn == 0:
+            raise RuntimeError("expanding-polytope method lost consistency")
+        # New facet through the horizon ridge and w_j: its plane is the combination of the two
+        # planes meeting at the ridge that vanishes at w_j.
+        d_a = dist.take(a_f)
+        d_b = dist.take(b_f)
+        new = eqs.take(a_f, 0)
+        new *= (-d_b)[:, None]
+        new += eqs.take(b_f, 0) * d_a[:, None]
+        nn = new[:, :6]
+        new /= np.sqrt(np.einsum("ij,ij->i", nn, nn))[:, None]
+        eqs[nf:nf2] = new
+        ar = _ARANGE[:kn]
+        new_verts = verts.take(a_f, 0)
+        new_verts[ar, ci] = j
+        verts[nf:nf2] = new_verts
+        nbrs[b_f, (nbrs.take(b_f, 0) == a_f[:, None]).argmax(1)] = _ARANGE[nf:nf2]
+        # Neighbours among the new facets: match the ridges that contain w_j by label sum.
+        h = labels.take(new_verts)
+        keys = h.sum(1)[:, None] - h
+        keys[ar, ci] = _SENTINEL[:kn]
+        order = keys.reshape(-1).argsort(kind="stable")[kn:]
+        a0 = order[0::2]
+        a1 = order[1::2]
+        base = nf * 6
+        nbrs_flat[base + a0] = a1 // 6 + nf
+        nbrs_flat[base + a1] = a0 // 6 + nf
+        nbrs[nf + ar, ci] = b_f
+        eqs[vis] = dead
+        nf = nf2
+        nalive += kn - len(vis)
+        if nf > 2 * nalive + 512:  # drop dead facets so the scans stay short
+            keep = (neg_offset[:nf] > -np.inf).nonzero()[0]
+            remap = np.empty(nf, np.int64)
+            remap[keep] = _ARANGE[: len(keep)]
+            nf = len(keep)
+            eqs[:nf] = eqs.take(keep, 0)
+            verts[:nf] = verts.take(keep, 0)
+            nbrs[:nf] = remap.take(nbrs.take(keep, 0))
+    raise RuntimeError("expanding-polytope method did not converge")
+
+
+def _qhull_epsilon(w: np.ndarray) -> float:
+    """Reference: full Qhull hull, then the smallest facet offset."""
+    try:
+        hull = ConvexHull(w)
+    except QhullError:  # flat point set: the origin cannot be strictly inside
+        return 0.0
+    offsets = -hull.equations[:, -1]
+    eps = float(offsets.min())
+    tol = _REL_TOL * float(np.abs(w).max())
+    return eps if eps > tol else 0.0
+
+
+def wrench_hull_epsilon(wrenches: np.ndarray) -> float:
+    """Smallest distance from the origin to a facet of conv(wrenches).
+
+    Parameters
+    ----------
+    wrenches : array, shape (M, 6)
+        Primitive wrenches.
+
+    Returns
+    -------
+    float
+        The distance, or 0.0 when the origin is not strictly inside the hull.
+    """
+    w = np.asarray(wrenches, dtype=float)
+    if w.ndim != 2 or w.shape[1] != 6:
+        raise ValueError(f"wrenches must have shape (M, 6), got {w.shape}")
+    if not np.all(np.isfinite(w)):
+        raise ValueError("wrenches contain NaN or infinite values")
+    if len(w) < 7:
+        return 0.0
+    # Quick rejection: a wrench set that does not span R^6 cannot contain the origin inside.
+    if np.linalg.matrix_rank(w, tol=1e-9 * float(np.abs(w).max())) < 6:
+        return 0.0
+    try:
+        eps = _epa_epsilon(w)
+    except (RuntimeError, np.linalg.LinAlgError, FloatingPointError):
+        eps = float("nan")
+    if not np.isfinite(eps):  # defensive: fall back to the full hull
+        eps = _qhull_epsilon(w)
+    return float(eps)
+
+
+def ferrari_canny_l1(
+    points: np.ndarray,
+    normals: np.ndarray,
+    mu: float,
+    num_edges: int = 8,
+    torque_scale: float | None = None,
+) -> float:
+    """L1 Ferrari-Canny epsilon of a grasp (Ferrari and Canny 1992; thesis 3.1.4, 4.3.4).
+
+    Parameters
+    ----------
+    points : array, shape (N, 3)
+        Contact points relative to the object's centre of mass, m.
+    normals : array, shape (N, 3)
+        Unit contact normals pointing into the object.
+    mu : float
+        Coulomb friction coefficient, >= 0.
+    num_edges : int
+        Edges of each linearised friction cone (each of unit normal force).
+    torque_scale : float, optional
+        Factor applied to torques, 1/m; default 1 / (largest contact distance from the centre of
+        mass), which makes the metric independent of object size.
+
+    Returns
+    -------
+    float
+        Radius of the largest origin-centred ball inside the convex hull of the primitive wrenches;
+        0.0 when the origin is not strictly inside that hull (no force closure). Never NaN.
+
+    Raises
+    ------
+    ValueError
+        On wrong shapes, NaN or infinite values, non-unit normals, ``mu < 0`` or bad ``num_edges``.
+    """
+    points, normals, mu, num_edges, torque_scale = _validate(points, normals, mu, num_edges, torque_scale)
+    if len(points) == 0:
+        return 0.0
+    if mu == 0.0:  # frictionless: each cone collapses to its normal wrench
+        num_edges = 1
+    return wrench_hull_epsilon(_primitive_wrenches(points, normals, mu, num_edges, torque_scale))
+
+
+def ferrari_canny_l1_qhull(
+    points: np.ndarray,
+    normals: np.ndarray,
+    mu: float,
+    num_edges: int = 8,
+    torque_scale: float | None = None,
+) -> float:
+    """Same as :func:`ferrari_canny_l1` computed from the full Qhull hull (slow reference)."""
+    points, normals, mu, num_edges, torque_scale = _validate(points, normals, mu, num_edges, torque_scale)
+    if len(points) == 0:
+        return 0.0
+    if mu == 0.0:
+        num_edges = 1
+    return _qhull_epsilon(_primitive_wrenches(points, normals, mu, num_edges, torque_scale))
+
+
+def _random_rotations(rng: np.random.Generator, n: int, max_angle: float) -> np.ndarray:
+    """Rotation matrices with uniform random axis and angle uniform in [0, max_angle]."""
+    axis = rng.normal(size=(n, 3))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    angle = rng.uniform(0.0, max_angle, size=n)
+    k = np.zeros((n, 3, 3))
+    k[:, 0, 1], k[:, 0, 2], k[:, 1, 2] = -axis[:, 2], axis[:, 1], -axis[:, 0]
+    k -= k.transpose(0, 2, 1)
+    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
+    return np.eye(3) + s * k + (1.0 - c) * (k @ k)  # Rodrigues
+
+
+def perturb_grasp(
+    points: np.ndarray,
+    normals: np.ndarray,
+    rotation: np.ndarray,
+    translation: np.ndarray,
+    pivot: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Move a grasp's contacts rigidly with the hand: ``p' = R (p - c) + c + t``, ``n' = R n``.
+
+    Parameters
+    ----------
+    points, normals : array, shape (N, 3)
+        Contacts relative to the object's centre of mass (m) and unit inward normals.
+    rotation : array, shape (3, 3)
+        Hand rotation ``R``.
+    translation : array, shape (3,)
+        Hand translation ``t``, m.
+    pivot : array, shape (3,)
+        Point ``c`` the hand rotates about (object frame, relative to the centre of mass), m.
+    """
+    pivot = np.asarray(pivot, dtype=float)
+    return (points - pivot) @ rotation.T + pivot + translation, normals @ rotation.T
+
+
+def robust_epsilon(
+    points: np.ndarray,
+    normals: np.ndarray,
+    mu: float,
+    num_edges: int = 8,
+    torque_scale: float | None = None,
+    *,
+    n_samples: int = ROBUST_NUM_SAMPLES,
+    max_translation: float = ROBUST_MAX_TRANSLATION_M,
+    max_rotation: float = ROBUST_MAX_ROTATION_RAD,
+    pivot: np.ndarray | None = None,
+    project: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None,
+    rng: np.random.Generator | int | None = None,
+) -> RobustEpsilon:
+    """Mean epsilon over perturbed hand poses (thesis 3.1.4, after Weisz and Allen 2012).
+
+    Each sample moves the hand's contacts rigidly (:func:`perturb_grasp`): a translation drawn
+    uniformly from the cube ``[-max_translation, max_translation]^3`` and a rotation about a
+    uniformly random axis by an angle drawn uniformly from ``[0, max_rotation]``, about ``pivot``
+    (the hand's reference point; default the centroid of the contacts). ``project``, if given, then
+    maps the moved contacts back onto the object surface (returning points and unit inward normals);
+    without it the contact normals move with the hand. Note that a rotation about the centre of
+    mass alone does not change epsilon, so without ``project`` the rotation acts only through the
+    displacement it gives the contacts relative to the centre of mass. The torque scale is that of
+    the nominal grasp for every sample, so samples are comparable.
+
+    Parameters
+    ----------
+    points, normals, mu, num_edges, torque_scale
+        As :func:`ferrari_canny_l1`.
+    n_samples : int
+        Number of perturbed poses (thesis: 50).
+    max_translation : float
+        Half-width of the translation cube, m (thesis: 0.010).
+    max_rotation : float
+        Largest rotation angle, rad (thesis: 10 deg).
+    pivot : array, shape (3,), optional
+        Centre of the hand's rotation relative to the centre of mass, m.
+    project : callable, optional
+        ``project(points, normals) -> (points, normals)`` onto the object surface.
+    rng : numpy.random.Generator or int, optional
+        Random generator or seed.
+
+    Returns
+    -------
+    RobustEpsilon
+    """
+    points, normals, mu, num_edges, torque_scale = _validate(points, normals, mu, num_edges, torque_scale)
+    if int(n_samples) != n_samples or n_samples < 1:
+        raise ValueError(f"n_samples must be a positive integer, got {n_samples}")
+    if not (np.isfinite(max_translation) and max_translation >= 0.0):
+        raise ValueError(f"max_translation must be >= 0 m, got {max_translation}")
+    if not (np.isfinite(max_rotation) and 0.0 <= max_rotation <= np.pi):
+        raise ValueError(f"max_rotation must be in [0, pi] rad, got {max_rotation}")
+    rng = np.random.default_rng(rng)
+    if torque_scale is None:
+        torque_scale = _default_torque_scale(points)
+    if pivot is None:
+        pivot = points.mean(axis=0) if len(points) else np.zeros(3)
+    nominal = ferrari_canny_l1(points, normals, mu, num_edges, torque_scale)
+    rotations = _random_rotations(rng, int(n_samples), max_rotation)
+    translations = rng.uniform(-max_translation, max_translation, size=(int(n_samples), 3))
+    samples = np.empty(int(n_samples))
+    for i in range(int(n_samples)):
+        p, n = perturb_grasp(points, normals, rotations[i], translations[i], pivot)
+        if project is not None:
+            p, n = project(p, n)
+        samples[i] = ferrari_canny_l1(p, n, mu, num_edges, torque_scale)
+    return RobustEpsilon(float(samples.mean()), float(samples.std()), nominal, samples)
