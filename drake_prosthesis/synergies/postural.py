@@ -261,6 +261,10 @@ class SynergyAutoencoder(_SynergyModelMixin):
     learning_rate : Adam step size
     n_epochs : passes over the training postures
     batch_size : anchors per Adam step
+    reconstruction_unit : unit of the reconstruction error in the loss: ``"deg"`` (joint angles
+        in degrees, the unit of the thesis' glove data, for which the loss weights were chosen)
+        or ``"std"`` (per-joint standard deviations). With ``"std"`` the latent terms weigh
+        about 400 times more and push the tanh synergies into the corners of the cube.
     warmup_epochs : first epochs trained on the reconstruction term only, so the latent space
         unfolds by posture before the latent distance terms cluster it (without this, two types
         can be pushed into the same saturated corner of the tanh synergy space and never leave)
@@ -269,9 +273,8 @@ class SynergyAutoencoder(_SynergyModelMixin):
 
     Notes
     -----
-    Joint angles are standardised per joint (training mean / std) before the encoder, so the
-    reconstruction term is a mean squared error in standard deviations; ``eta`` is standardised
-    the same way. The latent layer is a tanh layer (all internal layers are tanh in the
+    Joint angles are standardised per joint (training mean / std) before the encoder and
+    ``eta`` the same way; the reconstruction term is measured in ``reconstruction_unit``. The latent layer is a tanh layer (all internal layers are tanh in the
     thesis), which bounds the synergy space and keeps the negative different-type term bounded.
     Both latent distance terms are mean squared differences over batch and synergy dimensions.
     """
@@ -281,7 +284,8 @@ class SynergyAutoencoder(_SynergyModelMixin):
                  alpha: float = LOSS_WEIGHTS["alpha"], beta: float = LOSS_WEIGHTS["beta"],
                  gamma: float = LOSS_WEIGHTS["gamma"], learning_rate: float = 3e-3,
                  n_epochs: int = 200, batch_size: int = 128, warmup_epochs: int = 20,
-                 random_state: int = 0, verbose: bool = False):
+                 reconstruction_unit: str = "deg", random_state: int = 0,
+                 verbose: bool = False):
         self.n_synergies = n_synergies
         self.use_size = use_size
         self.hidden_layer_sizes = tuple(int(h) for h in hidden_layer_sizes)
@@ -293,6 +297,9 @@ class SynergyAutoencoder(_SynergyModelMixin):
         self.n_epochs = n_epochs
         self.batch_size = batch_size
         self.warmup_epochs = warmup_epochs
+        if reconstruction_unit not in ("deg", "std"):
+            raise UserError(f"reconstruction_unit must be 'deg' or 'std'; got {reconstruction_unit!r}")
+        self.reconstruction_unit = reconstruction_unit
         self.random_state = random_state
         self.verbose = verbose
 
@@ -304,7 +311,7 @@ class SynergyAutoencoder(_SynergyModelMixin):
         """Hyper-parameters as a JSON-friendly dict (also stored in saved metadata)."""
         return {k: getattr(self, k) for k in (
             "n_synergies", "use_size", "hidden_layer_sizes", "noise_std", "alpha", "beta",
-            "gamma", "learning_rate", "n_epochs", "batch_size", "warmup_epochs", "random_state")}
+            "gamma", "learning_rate", "n_epochs", "batch_size", "warmup_epochs", "reconstruction_unit", "random_state")}
 
     # -- network ------------------------------------------------------------------------------
     def _build(self, n_features: int) -> None:
@@ -371,7 +378,10 @@ class SynergyAutoencoder(_SynergyModelMixin):
         # computation with a third of the per-call overhead.
         a_gi, a_gj, a_hi = torch.split(self.encoder_(torch.cat([Xi, Xj, Xh])), len(Xi))
         a_in = a_gi if noise is None else a_gi + noise
-        rec = torch.mean((self._decode_t(a_in, eta) - Xi) ** 2)
+        err = self._decode_t(a_in, eta) - Xi
+        if self.reconstruction_unit == "deg":
+            err = err * torch.as_tensor(np.degrees(self.x_std_), dtype=err.dtype)
+        rec = torch.mean(err ** 2)
         same = torch.mean((a_gi - a_gj) ** 2)
         diff = torch.mean((a_gi - a_hi) ** 2)
         total = self.alpha * rec

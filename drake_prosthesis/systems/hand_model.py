@@ -100,7 +100,7 @@ class HandDimensions:
 
     def thumb_base(self) -> tuple[float, float, float]:
         """Thumb MCP joint position in the palm frame (m): fixed opposition on the volar side."""
-        return (0.20 * self.hand_length, -0.30 * self.hand_breadth, self.palm_thickness / 2 + 0.004)
+        return (0.15 * self.hand_length, -0.30 * self.hand_breadth, self.palm_thickness / 2 + 0.004)
 
     def total_hand_mass(self) -> float:
         fingers = 4 * (self.proximal_mass + self.distal_mass)
@@ -289,7 +289,7 @@ def make_hand_sdf(dims: HandDimensions, material: ContactMaterial | None = None)
     <frame name="tof_sensor" attached_to="palm"><pose>{_fmt(sensor_x, 0.12 * B, t / 2 + 0.001, 0, 0, 0)}</pose></frame>
     <frame name="palm_camera" attached_to="palm"><pose>{_fmt(sensor_x, -0.12 * B, t / 2 + 0.001, 0, 0, -math.pi / 2)}</pose></frame>
     <frame name="imu" attached_to="palm"><pose>{_fmt(sensor_x, 0, 0, 0, 0, 0)}</pose></frame>
-    <frame name="grasp_center" attached_to="palm"><pose>{_fmt(0.55 * L, -0.125 * B, t / 2, 0, 0, 0)}</pose></frame>
+    <frame name="grasp_center" attached_to="palm"><pose>{_fmt(0.325 * dims.hand_length, -0.07 * B, t / 2, 0, 0, 0)}</pose></frame>
 """)
     out.append(
         _revolute("wrist", "shaft", "palm", (1, 0, 0), -dims.wrist_range / 2,
@@ -305,10 +305,10 @@ def make_hand_sdf(dims: HandDimensions, material: ContactMaterial | None = None)
         out.append(_phalanx_link(f"{finger}_distal_link", ld, r, dims.distal_mass,
                                  (f"{finger}_proximal_link", (lp, 0, 0, 0, 0, 0)), mat, tip=True))
         out.append(_revolute(f"{finger}_proximal", "palm", f"{finger}_proximal_link", (0, -1, 0),
-                             0.0, dims.finger_flexion_range, 0.002, 2.0))
+                             0.0, dims.finger_flexion_range, 0.002, 5.0))
         out.append(_revolute(f"{finger}_distal", f"{finger}_proximal_link", f"{finger}_distal_link",
                              (0, -1, 0), 0.0, dims.finger_flexion_range * dims.finger_coupling_ratio,
-                             0.001, 2.0))
+                             0.001, 0.0))
     # Thumb: fixed opposition; its phalanges point along +x of their links. At q = 0 the thumb
     # points volar (+z of the palm) and flexion (about +y of the palm, tilted so the tip meets
     # the index/middle fingers) swings it distally over the palm.
@@ -322,10 +322,10 @@ def make_hand_sdf(dims: HandDimensions, material: ContactMaterial | None = None)
                              ("thumb_proximal_link", (lp, 0, 0, 0, 0, 0)), mat, tip=True,
                              pad_side=-1.0))
     out.append(_revolute("thumb_proximal", "palm", "thumb_proximal_link", (0, 1, 0),
-                         dims.thumb_open_angle, dims.thumb_closed_angle, 0.002, 2.0))
+                         dims.thumb_open_angle, dims.thumb_closed_angle, 0.002, 5.0))
     out.append(_revolute("thumb_distal", "thumb_proximal_link", "thumb_distal_link", (0, 1, 0),
                          min(0.0, dims.thumb_open_angle * dims.thumb_coupling_ratio),
-                         dims.thumb_closed_angle * dims.thumb_coupling_ratio, 0.001, 2.0))
+                         dims.thumb_closed_angle * dims.thumb_coupling_ratio, 0.001, 0.0))
     out.append("  </model>\n</sdf>\n")
     return "".join(out)
 

@@ -1,0 +1,173 @@
+"""Scenario files: one YAML document describes one simulation run (``diagrams/*.yaml``).
+
+The schema is a tree of dataclasses loaded with Drake's ``yaml_load_typed`` (the pattern of
+``manipulation/station.py``): every field has its default here, unknown keys and wrong types
+are errors, and :func:`load_scenario` turns every error into one line naming the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+from drake_prosthesis.errors import UserError
+
+CONTACT_MODES = ("fast", "fidelity")
+APPROACHES = ("side", "top")
+
+
+@dataclass
+class ObjectPlacement:
+    """The object on the table."""
+
+    name: str = "tomato_soup_can"
+    """An object of ``drake_prosthesis.objects.OBJECTS`` (e.g. tomato_soup_can, apple)."""
+    x: float = 0.0
+    """Position of the object's centre on the table top, m (world frame, table top is z = 0)."""
+    y: float = 0.0
+    yaw_deg: float = 0.0
+    """Rotation about the vertical axis, degrees."""
+
+
+@dataclass
+class ForearmScript:
+    """A scripted forearm (the user's arm): reach, wait for closing, lift, hold, rotate, hold.
+
+    All motions are minimum-jerk. The grasp pose puts the palm's ``grasp_center`` frame
+    ``grasp_diameter / 2 + clearance`` in front of the object's surface.
+    """
+
+    approach: str = "side"
+    """side: palm facing the object horizontally, thumb up; top: palm facing down."""
+    standoff: float = 0.10
+    """Start distance from the grasp pose along the palm normal, m."""
+    clearance: float = 0.003
+    """Gap between the palm and the object at the grasp pose, m."""
+    grasp_height: Optional[float] = None
+    """Side grasps: height above the table of the grasp point, m (default min(0.6 h, h - 0.035))."""
+    start_delay: float = 0.2
+    reach_duration: float = 1.5
+    close_duration: float = 1.0
+    """Wait at the grasp pose while the hand closes, s."""
+    lift_height: float = 0.10
+    lift_duration: float = 1.0
+    hold_duration: float = 3.0
+    """Thesis 5.2: hold 3 s after lifting and after rotating."""
+    rotate_angle_deg: float = 90.0
+    """Rotation about the forearm axis in the critical direction (thesis 5.2)."""
+    rotate_duration: float = 1.0
+    hold_after_rotate: float = 3.0
+
+
+@dataclass
+class HandScript:
+    """Scripted motor commands: open during the reach, close at the grasp pose."""
+
+    thumb_closure: float = 1.0
+    """Relative closure commanded at the grasp, [0, 1]; the motor stalls on the object."""
+    finger_closure: float = 1.0
+    wrist_angle_deg: float = 0.0
+    effort_limit: float = 1.0
+    """Fraction of the motors' stall current (sets the grasp force), [0, 1]."""
+
+
+@dataclass
+class Outputs:
+    """What a run writes."""
+
+    plots: bool = True
+    log_rate: float = 100.0
+    """Hz, sampling of state logs for the report and the assessment."""
+    quality_rate: float = 10.0
+    """Hz, evaluation rate of grasp quality and contact forces."""
+
+
+@dataclass
+class Scenario:
+    """One simulation run of the prosthetic hand."""
+
+    hand_size: str = "female"
+    """female (the thesis' KIT hand) or male."""
+    object: ObjectPlacement = field(default_factory=ObjectPlacement)
+    contact_mode: str = "fast"
+    """fast: point contact, 2 ms steps. fidelity: hydroelastic (compliant hand, rigid objects), 1 ms."""
+    time_step: Optional[float] = None
+    """Plant step, s; default 0.002 (fast) or 0.001 (fidelity)."""
+    forearm: ForearmScript = field(default_factory=ForearmScript)
+    hand: HandScript = field(default_factory=HandScript)
+    outputs: Outputs = field(default_factory=Outputs)
+    duration: Optional[float] = None
+    """Simulated time, s; default the end of the forearm script plus 0.2 s."""
+    seed: int = 0
+    """Seed of every random number in the run."""
+
+    @property
+    def step(self) -> float:
+        if self.time_step is not None:
+            return self.time_step
+        return 0.002 if self.contact_mode == "fast" else 0.001
+
+
+def validate_scenario(s: Scenario) -> Scenario:
+    """Check values the YAML types cannot; raises UserError naming the field."""
+    from drake_prosthesis.objects import OBJECTS
+
+    if s.hand_size not in ("female", "male"):
+        raise UserError(f"hand_size: must be 'female' or 'male', got {s.hand_size!r}")
+    if s.object.name not in OBJECTS:
+        raise UserError(
+            f"object.name: unknown object {s.object.name!r}; known: {', '.join(sorted(OBJECTS))}"
+        )
+    if s.contact_mode not in CONTACT_MODES:
+        raise UserError(f"contact_mode: must be one of {CONTACT_MODES}, got {s.contact_mode!r}")
+    if s.forearm.approach not in APPROACHES:
+        raise UserError(f"forearm.approach: must be one of {APPROACHES}, got {s.forearm.approach!r}")
+    if s.time_step is not None and not (0 < s.time_step <= 0.01):
+        raise UserError(f"time_step: must be in (0, 0.01] s, got {s.time_step}")
+    for name in ("start_delay", "reach_duration", "close_duration", "lift_duration",
+                 "hold_duration", "rotate_duration", "hold_after_rotate", "standoff", "clearance"):
+        v = getattr(s.forearm, name)
+        if not (math.isfinite(v) and v >= 0):
+            raise UserError(f"forearm.{name}: must be a non-negative number, got {v}")
+    for name in ("thumb_closure", "finger_closure", "effort_limit"):
+        v = getattr(s.hand, name)
+        if not (math.isfinite(v) and 0 <= v <= 1):
+            raise UserError(f"hand.{name}: must be in [0, 1], got {v}")
+    if s.duration is not None and not s.duration > 0:
+        raise UserError(f"duration: must be positive, got {s.duration}")
+    if not s.outputs.log_rate > 0 or not s.outputs.quality_rate > 0:
+        raise UserError("outputs.log_rate and outputs.quality_rate must be positive")
+    return s
+
+
+def load_scenario(path: str | Path | None = None, data: str | None = None) -> Scenario:
+    """Load and validate a scenario file (or YAML text); errors are UserError one-liners."""
+    from pydrake.common.yaml import yaml_load_typed
+
+    if path is not None:
+        path = Path(path)
+        if not path.exists():
+            raise UserError(f"scenario file not found: {path}")
+        data = path.read_text()
+    if data is None:
+        return validate_scenario(Scenario())
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=data)
+    except Exception as err:  # yaml / type errors from the loader
+        msg = " ".join(str(err).split())
+        where = f"{path}: " if path is not None else ""
+        raise UserError(f"{where}invalid scenario: {msg}") from None
+    return validate_scenario(scenario)
+
+
+def default_scenario_path() -> Path:
+    from drake_prosthesis.systems.hand_model import models_dir
+
+    return models_dir().parent / "diagrams" / "default.yaml"
+
+
+def scenario_to_dict(s: Scenario) -> dict:
+    return dataclasses.asdict(s)

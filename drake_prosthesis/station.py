@@ -1,0 +1,211 @@
+"""The simulation core: the prosthetic hand on its forearm mount, an object and a table.
+
+:func:`build_station` assembles, from a :class:`~drake_prosthesis.scenario.Scenario`, a Drake
+``Diagram`` whose exported ports are what a user connects (the pattern of ``manipulation``'s
+``MakeHardwareStation``)::
+
+    forearm_desired_state (12) --> [ MultibodyPlant + SceneGraph ]  --> plant_state, body_poses,
+    hand_command (3: thumb closure, finger closure, wrist angle rad)    contact_results,
+    {thumb,fingers,wrist}_effort_limit (1 each, optional)               motor_state (6), query_object
+        |                                                               motor_torque (3)
+        +--> CascadedMotorController x3 --> Transmission (C++) --> hand actuation
+
+:func:`build_scripted_diagram` adds the scripted forearm and hand command of a scenario, the
+grasp-quality / contact-force monitor and the loggers, for ``drake-prosthesis simulate``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import (
+    AffineSystem,
+    Demultiplexer,
+    Multiplexer,
+    Saturation,
+    MatrixGain,
+    TrajectorySource,
+    VectorLogSink,
+    LogVectorOutput,
+)
+
+from drake_prosthesis.objects import get_object
+from drake_prosthesis.scenario import Scenario
+from drake_prosthesis.systems.forearm import add_forearm_mount, scripted_forearm
+from drake_prosthesis.systems.hand_model import FINGERS, dimensions_for, models_dir
+from drake_prosthesis.systems.motor_control import (
+    CascadedMotorController,
+    finger_motor,
+    thumb_motor,
+    wrist_motor,
+)
+from drake_prosthesis.systems.transmission import (
+    MOTOR_NAMES,
+    TransmissionMaps,
+    motor_joint_ranges,
+    set_reflected_inertia,
+)
+
+HAND_INSTANCE = "prosthesis"
+OBJECT_BODY = "object"
+
+
+def default_motors() -> dict:
+    return {"thumb": thumb_motor(), "fingers": finger_motor(), "wrist": wrist_motor()}
+
+
+@dataclass
+class Station:
+    """A built station and the handles a user needs."""
+
+    diagram: object
+    plant: object
+    scene_graph: object
+    hand: object
+    """ModelInstanceIndex of the hand."""
+    object_instance: object
+    object_body: object
+    mount: object
+    dims: object
+    motors: dict
+    maps: TransmissionMaps
+    controllers: dict = field(default_factory=dict)
+
+
+def add_plant_and_models(builder, scenario: Scenario):
+    """Plant + scene graph with table, object, mount and hand; returns a dict of handles."""
+    mode = scenario.contact_mode
+    config = MultibodyPlantConfig(
+        time_step=scenario.step,
+        discrete_contact_approximation="lagged",
+        contact_model="point" if mode == "fast" else "hydroelastic_with_fallback",
+    )
+    plant, scene_graph = AddMultibodyPlant(config, builder)
+    parser = Parser(plant)
+    parser.package_map().AddPackageXml(str(models_dir() / "package.xml"))
+    mdir = models_dir()
+    table = parser.AddModels(str(mdir / "table.sdf"))[0]
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("table_top", table))
+    spec = get_object(scenario.object.name)
+    obj = parser.AddModels(str(mdir / "objects" / f"{spec.name}.sdf"))[0]
+    dims = dimensions_for(scenario.hand_size)
+    hand = parser.AddModels(str(mdir / "prosthesis" / f"kit_hand_{dims.size}.sdf"))[0]
+    plant.RenameModelInstance(hand, HAND_INSTANCE)
+    mount, mount_last = add_forearm_mount(plant)
+    plant.WeldFrames(mount_last.body_frame(), plant.GetFrameByName("shaft", hand))
+    # Couplers: distal joint = ratio * proximal joint inside each digit.
+    for f in FINGERS:
+        plant.AddCouplerConstraint(
+            plant.GetJointByName(f"{f}_distal", hand), plant.GetJointByName(f"{f}_proximal", hand),
+            dims.finger_coupling_ratio,
+        )
+    plant.AddCouplerConstraint(
+        plant.GetJointByName("thumb_distal", hand), plant.GetJointByName("thumb_proximal", hand),
+        dims.thumb_coupling_ratio,
+    )
+    motors = default_motors()
+    set_reflected_inertia(plant, hand, motors, dims)
+    plant.Finalize()
+    return dict(plant=plant, scene_graph=scene_graph, hand=hand, object_instance=obj,
+                object_body=plant.GetBodyByName(OBJECT_BODY, obj), mount=mount, dims=dims,
+                motors=motors, spec=spec)
+
+
+def build_station(scenario: Scenario, meshcat: Meshcat | None = None,
+                  controller: str = "python") -> Station:
+    """Build the station diagram of ``scenario``.
+
+    ``controller``: ``python`` uses :class:`CascadedMotorController` (one per motor);
+    ``cpp`` uses an equivalent stand-in made of Drake C++ primitives (P position loop, velocity
+    cap, P velocity loop, current limit; no integral action) for benchmarking.
+    """
+    builder = DiagramBuilder()
+    h = add_plant_and_models(builder, scenario)
+    plant, hand = h["plant"], h["hand"]
+    maps = TransmissionMaps(plant, hand, h["dims"], h["motors"])
+    sensor, act = maps.add_to(builder)
+    builder.Connect(plant.get_state_output_port(), sensor.get_input_port())
+    builder.Connect(act.get_output_port(), plant.get_actuation_input_port(hand))
+    builder.ExportOutput(sensor.get_output_port(), "motor_state")
+
+    # hand_command [thumb, fingers, wrist angle] -> relative commands [0, 1]
+    wr = motor_joint_ranges(h["dims"])["wrist"]
+    to_rel = builder.AddSystem(
+        AffineSystem(np.zeros((0, 0)), np.zeros((0, 3)), np.zeros(0), np.zeros((3, 0)),
+                     np.diag([1.0, 1.0, 1.0 / wr.span]), np.array([0.0, 0.0, -wr.open / wr.span]))
+    )
+    to_rel.set_name("hand_command_to_relative")
+    builder.ExportInput(to_rel.get_input_port(), "hand_command")
+    cmd_demux = builder.AddSystem(Demultiplexer(3))
+    builder.Connect(to_rel.get_output_port(), cmd_demux.get_input_port())
+    pos_demux = builder.AddSystem(Demultiplexer(6))
+    builder.Connect(sensor.get_output_port(), pos_demux.get_input_port())
+    torque_mux = builder.AddSystem(Multiplexer(3))
+    builder.Connect(torque_mux.get_output_port(), act.get_input_port())
+    builder.ExportOutput(torque_mux.get_output_port(), "motor_torque")
+
+    controllers = {}
+    for m, name in enumerate(MOTOR_NAMES):
+        motor = h["motors"][name]
+        if controller == "python":
+            c = builder.AddSystem(CascadedMotorController(motor, period=scenario.step))
+            c.set_name(f"{name}_controller")
+            builder.Connect(cmd_demux.get_output_port(m), c.command_port)
+            builder.Connect(pos_demux.get_output_port(m), c.position_port)
+            builder.Connect(pos_demux.get_output_port(3 + m), c.velocity_port)
+            builder.ExportInput(c.effort_limit_port, f"{name}_effort_limit")
+            builder.Connect(c.GetOutputPort("torque"), torque_mux.get_input_port(m))
+            controllers[name] = c
+        elif controller == "cpp":
+            out = _add_cpp_controller(builder, motor, cmd_demux.get_output_port(m),
+                                      pos_demux.get_output_port(m), pos_demux.get_output_port(3 + m))
+            builder.Connect(out, torque_mux.get_input_port(m))
+        else:
+            raise ValueError(f"controller must be 'python' or 'cpp', got {controller!r}")
+
+    builder.ExportInput(plant.get_desired_state_input_port(h["mount"]), "forearm_desired_state")
+    builder.ExportOutput(plant.get_state_output_port(), "plant_state")
+    builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+    builder.ExportOutput(plant.get_body_spatial_velocities_output_port(), "body_spatial_velocities")
+    builder.ExportOutput(plant.get_body_spatial_accelerations_output_port(), "body_spatial_accelerations")
+    builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
+    builder.ExportOutput(h["scene_graph"].get_query_output_port(), "query_object")
+    if meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(
+            builder, h["scene_graph"], meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
+        )
+    diagram = builder.Build()
+    diagram.set_name("prosthesis_station")
+    return Station(diagram, plant, h["scene_graph"], hand, h["object_instance"], h["object_body"],
+                   h["mount"], h["dims"], h["motors"], maps, controllers)
+
+
+def _add_cpp_controller(builder, motor, cmd_port, pos_port, vel_port):
+    """P position loop -> velocity cap -> P velocity loop -> current limit, in C++ blocks."""
+    # v_raw = Kp * 360 * (travel * c - p)
+    k = motor.position_kp * 360.0
+    pos_loop = builder.AddSystem(MatrixGain(np.array([[k * motor.travel_turns, -k]])))
+    mux = builder.AddSystem(Multiplexer(2))
+    builder.Connect(cmd_port, mux.get_input_port(0))
+    builder.Connect(pos_port, mux.get_input_port(1))
+    builder.Connect(mux.get_output_port(), pos_loop.get_input_port())
+    vcap = builder.AddSystem(Saturation([-motor.velocity_limit], [motor.velocity_limit]))
+    builder.Connect(pos_loop.get_output_port(), vcap.get_input_port())
+    mux2 = builder.AddSystem(Multiplexer(2))
+    builder.Connect(vcap.get_output_port(), mux2.get_input_port(0))
+    builder.Connect(vel_port, mux2.get_input_port(1))
+    kv = motor.velocity_kp
+    vel_loop = builder.AddSystem(MatrixGain(np.array([[kv, -kv]])))
+    builder.Connect(mux2.get_output_port(), vel_loop.get_input_port())
+    ilim = builder.AddSystem(Saturation([-motor.current_limit], [motor.current_limit]))
+    builder.Connect(vel_loop.get_output_port(), ilim.get_input_port())
+    to_torque = builder.AddSystem(MatrixGain(np.array([[motor.torque_constant * 1e-3]])))
+    builder.Connect(ilim.get_output_port(), to_torque.get_input_port())
+    return to_torque.get_output_port()

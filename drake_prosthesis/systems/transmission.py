@@ -1,0 +1,147 @@
+"""Adaptive underactuated transmission of the KIT hand: three motors to the hand's joints.
+
+The four fingers hang on ONE motor through an adaptive mechanism that distributes the force
+evenly and lets the others keep closing when a finger is blocked (thesis 5.1). We model the
+mechanism as an ideal whiffletree:
+
+* the finger motor position is the *mean* relative closure of the four fingers' proximal joints
+  times the motor travel, so when one finger stops the others must close faster for the motor
+  to keep its speed;
+* the motor's output torque becomes one shared tendon tension, i.e. the SAME joint torque on
+  each proximal joint: ``tau_i = tau_motor * G / 4`` with ``G`` the motor angle per mean joint
+  angle (virtual work: ``tau_motor dphi = sum_i tau_i dq_i``).
+
+Inside each finger the distal joint is coupled to the proximal one by a Drake coupler
+constraint. The thumb and the wrist are driven directly. Both maps are linear, so they are Drake
+C++ ``MatrixGain`` / ``AffineSystem`` blocks: they cost nothing next to a Python system.
+
+The motor's inertia reflected through the transmission dominates the finger dynamics (as in any
+geared drive); it is set as each actuator's rotor inertia, the share that makes the kinetic
+energy right when the fingers move together (``J G^2 / 4`` per finger). ``J`` is chosen so that
+the velocity loop's mechanical time constant is ``velocity_time_constant`` (10 ms: a typical
+small DC drive; it also keeps the sampled velocity loop stable at 1-2 ms).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.primitives import AffineSystem, MatrixGain
+
+from drake_prosthesis.systems.hand_model import FINGERS, HandDimensions
+from drake_prosthesis.systems.motor_control import MotorParams
+
+MOTOR_NAMES = ("thumb", "fingers", "wrist")
+
+
+@dataclass(frozen=True)
+class JointRange:
+    """Joint angle (rad) at the fully open and fully closed motor position."""
+
+    open: float
+    closed: float
+
+    @property
+    def span(self) -> float:
+        return self.closed - self.open
+
+
+def motor_joint_ranges(dims: HandDimensions) -> dict[str, JointRange]:
+    return {
+        "thumb": JointRange(dims.thumb_open_angle, dims.thumb_closed_angle),
+        "fingers": JointRange(0.0, dims.finger_flexion_range),
+        "wrist": JointRange(-dims.wrist_range / 2, dims.wrist_range / 2),
+    }
+
+
+def gear_ratio(motor: MotorParams, joint_range: JointRange) -> float:
+    """Motor output angle per (mean) joint angle, rad/rad."""
+    return 2 * math.pi * motor.travel_turns / joint_range.span
+
+
+def wrist_angle_to_command(angle: float, dims: HandDimensions) -> float:
+    """Wrist angle (rad, 0 = neutral) to the wrist motor's relative command in [0, 1]."""
+    r = motor_joint_ranges(dims)["wrist"]
+    return (angle - r.open) / r.span
+
+
+class TransmissionMaps:
+    """The linear maps between plant joints and the three motors [thumb, fingers, wrist].
+
+    ``motor_state = D @ x + y0`` gives [positions (turns), velocities (turns/s)] (6,) from the
+    plant's full state ``x``; ``u_hand = B @ tau_motor`` gives the hand model instance's actuation
+    (in actuator order) from the three drive output torques (N m).
+    """
+
+    def __init__(self, plant, hand_instance, dims: HandDimensions, motors: dict[str, MotorParams]):
+        self.dims = dims
+        self.motors = motors
+        ranges = motor_joint_ranges(dims)
+        nq, nv = plant.num_positions(), plant.num_velocities()
+        D = np.zeros((6, nq + nv))
+        y0 = np.zeros(6)
+
+        def joint(name):
+            return plant.GetJointByName(name, hand_instance)
+
+        groups = {
+            "thumb": ["thumb_proximal"],
+            "fingers": [f"{f}_proximal" for f in FINGERS],
+            "wrist": ["wrist"],
+        }
+        actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(hand_instance)]
+        act_index = {a.joint().name(): k for k, a in enumerate(actuators)}
+        B = np.zeros((len(actuators), 3))
+        self.gear = {}
+        for m, name in enumerate(MOTOR_NAMES):
+            motor = motors[name]
+            rng = ranges[name]
+            scale = motor.travel_turns / rng.span  # turns per rad of (mean) joint angle
+            names = groups[name]
+            G = gear_ratio(motor, rng)
+            self.gear[name] = G
+            for jn in names:
+                j = joint(jn)
+                D[m, j.position_start()] += scale / len(names)
+                D[3 + m, nq + j.velocity_start()] += scale / len(names)
+                B[act_index[jn], m] = G / len(names)
+            y0[m] = -scale * rng.open
+        self.D, self.y0, self.B = D, y0, B
+        self.ranges = ranges
+
+    def add_to(self, builder):
+        """Add the two maps as C++ systems; returns (motor_sensor, actuation_map)."""
+        sensor = builder.AddSystem(
+            AffineSystem(np.zeros((0, 0)), np.zeros((0, self.D.shape[1])), np.zeros(0),
+                         np.zeros((6, 0)), self.D, self.y0)
+        )
+        sensor.set_name("motor_sensor")
+        act = builder.AddSystem(MatrixGain(self.B))
+        act.set_name("transmission")
+        return sensor, act
+
+
+def set_reflected_inertia(plant, hand_instance, motors: dict[str, MotorParams], dims: HandDimensions,
+                          velocity_time_constant: float = 0.010) -> dict[str, float]:
+    """Give each hand actuator the reflected inertia of its motor (before Finalize).
+
+    The motor inertia at the drive output is ``J = b * T`` with ``b`` the velocity loop's
+    damping (torque per rad/s) and ``T`` the time constant. Returns the per-joint value.
+    """
+    ranges = motor_joint_ranges(dims)
+    groups = {"thumb": ["thumb_proximal"], "fingers": [f"{f}_proximal" for f in FINGERS], "wrist": ["wrist"]}
+    out = {}
+    for name, joints in groups.items():
+        motor = motors[name]
+        b = motor.torque_constant * motor.velocity_kp * 1e-3 / (2 * math.pi)
+        J = b * velocity_time_constant
+        G = gear_ratio(motor, ranges[name])
+        per_joint = J * G**2 / len(joints)
+        for jn in joints:
+            a = plant.get_mutable_joint_actuator(plant.GetJointActuatorByName(jn, hand_instance).index())
+            a.set_default_gear_ratio(1.0)
+            a.set_default_rotor_inertia(per_joint)
+        out[name] = per_joint
+    return out
