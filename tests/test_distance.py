@@ -19,7 +19,7 @@ BOX_TOP = 0.10  # a 0.2 m box centred at z = 0
 def build(palm_z, params=None, x=0.0):
     b = DiagramBuilder()
     rig = add_forearm_rig(b, objects={"box": (Box(0.2, 0.2, 0.2), RigidTransform([0.0, 0.0, 0.0]))})
-    pose = np.array([x, 0.0, palm_z, 0.0, 0.0, 0.0])
+    pose = np.array([x, 0.0, palm_z, 0.0, 0.0, np.pi])  # palm facing down
     src = b.AddSystem(ConstantVectorSource(np.concatenate([pose, np.zeros(6)])))
     b.Connect(src.get_output_port(), rig.desired_state_input_port)
     sensor = add_distance_sensor(b, rig.plant, rig.scene_graph,

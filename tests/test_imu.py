@@ -11,7 +11,7 @@ from drake_prosthesis.systems.imu import (SIDE, TOP, GestureDetectorParams, ImuP
                                           add_imu, add_imu_gestures)
 from drake_prosthesis.systems.virtual_user import add_forearm_rig
 
-START = np.array([0.0, 0.0, 0.3, 0.0, 0.0, 0.0])
+START = np.array([0.0, 0.0, 0.3, 0.0, 0.0, np.pi])  # x, y, z, yaw, pitch, roll: palm down, level
 
 
 def min_jerk(s):
@@ -57,7 +57,7 @@ def run(sim, systems, t_end, every=0.05):
 @pytest.mark.parametrize("roll_deg,expected", [(0.0, TOP), (10.0, TOP), (25.0, SIDE), (-25.0, SIDE)])
 def test_tilt_classification_top_and_side(roll_deg, expected):
     pose = START.copy()
-    pose[3] = np.radians(roll_deg)
+    pose[5] += np.radians(roll_deg)
     sim, rig, imu, est, ges = build(fixed_pose=pose)
     log = run(sim, {"rp": (est, "roll_pitch"), "approach": (ges, "approach")}, 1.0)
     assert np.degrees(log[-1]["rp"][0]) == pytest.approx(roll_deg, abs=1.5)
@@ -68,7 +68,7 @@ def test_tilt_classification_top_and_side(roll_deg, expected):
 def test_rolling_over_and_back_switches_with_hysteresis():
     def pose(t):
         p = START.copy()
-        p[3] = np.radians(40.0) * (min_jerk(t / 0.8) - min_jerk((t - 1.5) / 0.8))
+        p[5] += np.radians(40.0) * (min_jerk(t / 0.8) - min_jerk((t - 1.5) / 0.8))
         return p
     sim, rig, imu, est, ges = build(pose, t_end=3.0)
     log = run(sim, {"rp": (est, "roll_pitch"), "approach": (ges, "approach")}, 3.0)
@@ -77,7 +77,7 @@ def test_rolling_over_and_back_switches_with_hysteresis():
     assert approach[int(1.3 / 0.05)] == SIDE and approach[-1] == TOP
     # During the dynamic roll the estimate tracks the true angle (complementary filter).
     t = np.arange(1, len(log) + 1) * 0.05
-    true = np.degrees([pose(tt)[3] for tt in t])
+    true = np.degrees([pose(tt)[5] - np.pi for tt in t])
     assert np.max(np.abs(roll - true)) < 4.0
 
 
@@ -95,14 +95,14 @@ def test_measurement_at_rest_is_gravity_plus_seeded_bias():
 
 def test_wrist_angle_input_gives_forearm_roll():
     pose = START.copy()
-    pose[3] = np.radians(30.0)
+    pose[5] += np.radians(30.0)
     sim, rig, imu, est, ges = build(fixed_pose=pose, wrist_angle=np.radians(30.0))
     log = run(sim, {"rp": (est, "roll_pitch"), "approach": (ges, "approach")}, 0.6)
     assert abs(np.degrees(log[-1]["rp"][0])) < 1.5
     assert log[-1]["approach"][0] == TOP
 
 
-@pytest.mark.parametrize("axis,amplitude", [(1, 0.03), (3, np.radians(25.0))])
+@pytest.mark.parametrize("axis,amplitude", [(1, 0.03), (5, np.radians(25.0))])
 def test_quick_shake_is_detected_once(axis, amplitude):
     def pose(t):
         p = START.copy()
@@ -122,7 +122,7 @@ def test_reaching_lifting_and_rotating_are_not_shakes():
         p = START.copy()
         p[0] += 0.4 * min_jerk(t / 0.6)
         p[2] += 0.2 * min_jerk((t - 0.8) / 0.6)
-        p[3] += np.radians(90.0) * min_jerk((t - 1.6) / 0.8)
+        p[5] -= np.radians(90.0) * min_jerk((t - 1.6) / 0.8)
         return p
     sim, rig, imu, est, ges = build(pose, t_end=3.0)
     log = run(sim, {"shakes": (ges, "shake_count")}, 3.0)
