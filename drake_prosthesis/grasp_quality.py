@@ -115,15 +115,38 @@ def _default_torque_scale(points: np.ndarray) -> float:
     return 1.0 / rmax if rmax > 0.0 else 1.0
 
 
+def _tangent_basis(points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per-contact tangent axes fixed by the grasp itself, so the linearised cones (and epsilon)
+    turn with the grasp: t1 along the tangential part of the lever arm p; where p lies on the
+    normal line (e.g. the centre of a cube face), along the tangential part of the direction to
+    the nearest other contact; a world axis only as the last resort. t2 = n x t1.
+    """
+    n_c = len(points)
+    scale = max(float(np.abs(points).max()), 1e-12)
+    ref = points - np.einsum("ij,ij->i", points, normals)[:, None] * normals
+    weak = np.linalg.norm(ref, axis=1) <= 1e-9 * scale
+    if np.any(weak) and n_c > 1:
+        rows = np.flatnonzero(weak)
+        diff = points[None, :, :] - points[rows, None, :]  # (len(rows), N, 3)
+        diff -= np.einsum("rkj,rj->rk", diff, normals[rows])[:, :, None] * normals[rows, None, :]
+        length = np.linalg.norm(diff, axis=2)
+        length[length <= 1e-9 * scale] = np.inf  # itself, or a contact straight along the normal
+        nearest = np.argmin(length, axis=1)
+        ok = np.isfinite(length[np.arange(len(rows)), nearest])
+        ref[rows[ok]] = diff[np.arange(len(rows)), nearest][ok]
+        weak[rows[ok]] = False
+    if np.any(weak):
+        axis = np.zeros((int(weak.sum()), 3))
+        axis[np.arange(len(axis)), np.argmin(np.abs(normals[weak]), axis=1)] = 1.0
+        ref[weak] = np.cross(normals[weak], axis)
+    t1 = ref / np.linalg.norm(ref, axis=1, keepdims=True)
+    return t1, np.cross(normals, t1)
+
+
 def _primitive_wrenches(points, normals, mu, num_edges, torque_scale):
     if torque_scale is None:
         torque_scale = _default_torque_scale(points)
-    # Tangent basis per contact: cross with the world axis least aligned with the normal.
-    axis = np.zeros_like(normals)
-    axis[np.arange(len(normals)), np.argmin(np.abs(normals), axis=1)] = 1.0
-    t1 = np.cross(normals, axis)
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    t2 = np.cross(normals, t1)
+    t1, t2 = _tangent_basis(points, normals)
     angles = 2.0 * np.pi * np.arange(num_edges) / num_edges
     # Cone edges of unit normal force: f = n + mu (cos a t1 + sin a t2).
     forces = normals[:, None, :] + mu * (
