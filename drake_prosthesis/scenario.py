@@ -5,7 +5,6 @@ The schema is a tree of dataclasses loaded with Drake's ``yaml_load_typed`` (the
 are errors, and :func:`load_scenario` turns every error into one line naming the key.
 """
 
-from __future__ import annotations
 
 import dataclasses
 import math

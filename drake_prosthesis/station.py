@@ -110,12 +110,33 @@ def add_plant_and_models(builder, scenario: Scenario):
         plant.GetJointByName("thumb_distal", hand), plant.GetJointByName("thumb_proximal", hand),
         dims.thumb_coupling_ratio,
     )
+    _filter_hand_collisions(plant, scene_graph, hand)
     motors = default_motors()
     set_reflected_inertia(plant, hand, motors, dims)
     plant.Finalize()
     return dict(plant=plant, scene_graph=scene_graph, hand=hand, object_instance=obj,
                 object_body=plant.GetBodyByName(OBJECT_BODY, obj), mount=mount, dims=dims,
                 motors=motors, spec=spec)
+
+
+def _filter_hand_collisions(plant, scene_graph, hand):
+    """Fingers and palm never touch each other in this hand: skip those pairs (speed).
+
+    The thumb keeps its collisions with the fingers (pinch grasps).
+    """
+    from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+
+    def geoms(names):
+        ids = []
+        for n in names:
+            ids += plant.GetCollisionGeometriesForBody(plant.GetBodyByName(n, hand))
+        return GeometrySet(ids)
+
+    fingers = [f"{f}_{p}_link" for f in FINGERS for p in ("proximal", "distal")]
+    thumb = ["thumb_proximal_link", "thumb_distal_link"]
+    manager = scene_graph.collision_filter_manager()
+    manager.Apply(CollisionFilterDeclaration().ExcludeWithin(geoms(fingers + ["palm"])))
+    manager.Apply(CollisionFilterDeclaration().ExcludeWithin(geoms(thumb + ["palm"])))
 
 
 def build_station(scenario: Scenario, meshcat: Meshcat | None = None,

@@ -1,0 +1,59 @@
+"""``drake-prosthesis simulate``: run one scenario and write its report."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from drake_prosthesis.errors import UserError
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "simulate",
+        help="run one scenario (default: the soup-can grasp) and write report.json + plots",
+        description="Simulate one scenario file from diagrams/ and write report.json and PNG plots.",
+    )
+    p.add_argument("scenario", nargs="?", help="scenario YAML (default: diagrams/default.yaml)")
+    p.add_argument("--out", default="out/simulate", help="output folder (default: out/simulate)")
+    p.add_argument("--meshcat", action="store_true",
+                   help="show the run live in Meshcat (serves on localhost only)")
+    p.add_argument("--meshcat-host", default="localhost",
+                   help="address Meshcat binds to (default: localhost)")
+    p.add_argument("--record", metavar="FILE.html", help="write a standalone HTML replay")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from drake_prosthesis.scenario import default_scenario_path, load_scenario
+
+    path = Path(args.scenario) if args.scenario else default_scenario_path()
+    scenario = load_scenario(path)
+    meshcat = None
+    if args.meshcat or args.record:
+        from pydrake.geometry import Meshcat, MeshcatParams
+
+        meshcat = Meshcat(MeshcatParams(host=args.meshcat_host))
+        print(f"Meshcat: {meshcat.web_url()}")
+    from drake_prosthesis.simulate import run_scenario, write_outputs
+
+    result = run_scenario(scenario, meshcat=meshcat, record=Path(args.record) if args.record else None,
+                          progress=not args.quiet)
+    written = write_outputs(result, Path(args.out), plots=scenario.outputs.plots and not args.no_plots)
+    r = result.report
+    a = r["assessment"]
+    print(f"scenario {path}: object {scenario.object.name}, {scenario.forearm.approach} grasp, "
+          f"{scenario.contact_mode} contact")
+    print(f"score {r['score']}/4  (lifted {a['grasped_and_lifted']}, no slip lifting "
+          f"{a['no_motion_lifting']}, stays in hand {a['stays_in_hand']}, no slip rotating "
+          f"{a['no_motion_rotating']})")
+    print(f"epsilon while holding {r['epsilon']['mean_while_holding']:.4f}; "
+          f"sim {r['sim_time_s']:.1f} s in {r['wall_time_s']:.1f} s (x{r['real_time_factor']:.2f} real time)")
+    for pth in written:
+        print("wrote", pth)
+    if args.record:
+        print("wrote", args.record)
+    return 0

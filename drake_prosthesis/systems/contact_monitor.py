@@ -1,0 +1,74 @@
+"""Per-digit contact forces between the hand and the grasped object, at a low rate."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.multibody.plant import ContactResults
+from pydrake.systems.framework import LeafSystem
+
+from drake_prosthesis.systems.hand_model import FINGERS
+
+DIGIT_NAMES = ("thumb",) + FINGERS + ("palm",)
+
+
+class ContactForceMonitor(LeafSystem):
+    """Magnitude of the contact force on the object from each digit and the palm.
+
+    Input ports
+    -----------
+    contact_results : abstract ``ContactResults`` of the plant.
+
+    Output ports
+    ------------
+    digit_forces : (6,) N, [thumb, index, middle, ring, little, palm]; sum of the magnitudes of
+        the contact forces between that digit's bodies and the object (point and hydroelastic
+        contacts). A state output updated every ``period`` s.
+    """
+
+    def __init__(self, plant, hand_instance, object_body, period: float = 0.01):
+        super().__init__()
+        self._digit_of_body = {}
+        for k, digit in enumerate(DIGIT_NAMES):
+            links = ["palm"] if digit == "palm" else [f"{digit}_proximal_link", f"{digit}_distal_link"]
+            for link in links:
+                self._digit_of_body[int(plant.GetBodyByName(link, hand_instance).index())] = k
+        self._object = int(object_body.index())
+        self._digit_of_geometry = {}
+        for body, k in self._digit_of_body.items():
+            for g in plant.GetCollisionGeometriesForBody(plant.get_body(type(object_body.index())(body))):
+                self._digit_of_geometry[g] = k
+        self._object_geometries = set(plant.GetCollisionGeometriesForBody(object_body))
+        self.contact_port = self.DeclareAbstractInputPort("contact_results",
+                                                          plant.get_contact_results_output_port().Allocate())
+        self._state = self.DeclareDiscreteState(len(DIGIT_NAMES))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareStateOutputPort("digit_forces", self._state)
+
+    def digit_forces(self, results: ContactResults) -> np.ndarray:
+        """(6,) N per digit from one ``ContactResults``."""
+        f = np.zeros(len(DIGIT_NAMES))
+        for i in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(i)
+            a, b = int(info.bodyA_index()), int(info.bodyB_index())
+            if self._object in (a, b):
+                other = b if a == self._object else a
+                k = self._digit_of_body.get(other)
+                if k is not None:
+                    f[k] += np.linalg.norm(info.contact_force())
+        for i in range(results.num_hydroelastic_contacts()):
+            info = results.hydroelastic_contact_info(i)
+            s = info.contact_surface()
+            m, n = s.id_M(), s.id_N()
+            if m in self._object_geometries:
+                k = self._digit_of_geometry.get(n)
+            elif n in self._object_geometries:
+                k = self._digit_of_geometry.get(m)
+            else:
+                k = None
+            if k is not None:
+                f[k] += np.linalg.norm(info.F_Ac_W().translational())
+        return f
+
+    def _update(self, context, discrete_state):
+        results = self.contact_port.Eval(context)
+        discrete_state.get_mutable_vector(self._state).SetFromVector(self.digit_forces(results))
