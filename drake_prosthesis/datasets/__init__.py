@@ -32,3 +32,11 @@ __all__ = [
     "generate_static_study", "STATIC_OBJECTS",
     "save", "load", "DataFormatError",
 ]
+
+from drake_prosthesis.datasets.handover_study import generate_handover_study  # noqa: E402
+from drake_prosthesis.datasets.kinematic_study import generate_kinematic_study  # noqa: E402
+from drake_prosthesis.datasets.prosthesis_demos import generate_prosthesis_demos  # noqa: E402
+from drake_prosthesis.datasets.glove import GloveCalibration, load_cyberglove_csv  # noqa: E402
+
+__all__ += ["generate_kinematic_study", "generate_handover_study", "generate_prosthesis_demos",
+            "GloveCalibration", "load_cyberglove_csv"]

@@ -12,7 +12,7 @@ import numpy as np
 
 from drake_prosthesis.datasets.data import KinematicGraspData, KinematicTrial
 from drake_prosthesis.datasets.grasp_synthesis import GRASP_TAXONOMY, synthesize_grasp
-from drake_prosthesis.datasets.hand_model import HUMAN_JOINTS_22, HumanHand
+from drake_prosthesis.datasets.hand_model import HUMAN_JOINTS_22, LOWER_22, UPPER_22, HumanHand
 from drake_prosthesis.datasets.motion import finger_trajectory, minimum_jerk, quat_from_rpy
 from drake_prosthesis.datasets.objects import get_object
 from drake_prosthesis.datasets.static_study import _bar
@@ -37,7 +37,7 @@ TYPE_OBJECT_PAIRS: list[tuple[str, str]] = [
     ("sphere 4 finger", "apple"), ("sphere 4 finger", "orange"), ("distal type", "spoon"),
     ("adduction grip", "pen"), ("adduction grip", "marker"), ("tripod variation", "marker"),
     ("lateral", "credit card"), ("lateral", "key"), ("stick", "pen"), ("ventral", "marker"),
-    ("lateral tripod", "key"), ("palmar pinch", "dice"), ("palmar pinch", "eraser"),
+    ("lateral tripod", "key"), ("palmar pinch", "dice"), ("palmar pinch", "key"),
     ("tip pinch", "marble"), ("tip pinch", "key"), ("inferior pincer", "marble"),
     ("prismatic 2 finger", "credit card"), ("prismatic 2 finger", "pen"),
     ("tripod", "toy block"), ("tripod", "golf ball"), ("prismatic 3 finger", "toy block"),
@@ -48,7 +48,7 @@ TYPE_OBJECT_PAIRS: list[tuple[str, str]] = [
     ("writing tripod", "pen"), ("writing tripod", "marker"),
     ("parallel extension", "book"), ("parallel extension", "plate"),
     ("palmar pinch", "spoon"), ("tripod", "dice"), ("lateral", "plate"),
-    ("large diameter", "water glass"), ("small diameter", "broom handle"),
+    ("large diameter", "water glass"), ("small diameter", "spoon"),
     ("power disk", "jar lid"), ("medium wrap", "water glass"),
 ]
 _TOP_ONLY = {"sphere", "disk"}  # flat-lying or round objects are approached from above
@@ -133,7 +133,7 @@ def _one_trial(subj, hand, grasp, obj_name, approach, rep, rng) -> KinematicTria
                           aperture_peak=float(np.clip(rng.normal(0.64, 0.04), 0.5, 0.78)))
     noise = rng.normal(0.0, JOINT_NOISE_RAD, q.shape)
     noise[0] = noise[-1] = 0.0  # start and end rows are the flat hand and the final grasp
-    q = q + noise
+    q = np.clip(q + noise, LOWER_22, UPPER_22)  # marker/glove noise, anatomically bounded
     tau = np.linspace(0.0, 1.0, n)
     s = minimum_jerk(tau / 0.85)  # the reach ends before the fingers settle
     target = np.array([rng.normal(0.35, 0.03), rng.normal(0.0, 0.04), 0.0])
