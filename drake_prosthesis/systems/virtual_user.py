@@ -8,14 +8,15 @@ names) so sensors and the virtual user can be exercised without the full hand mo
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 from pydrake.geometry import Box
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import (AddMultibodyPlantSceneGraph, CoulombFriction,
                                      DiscreteContactApproximation, MultibodyPlant)
 from pydrake.multibody.tree import FixedOffsetFrame, PrismaticJoint, SpatialInertia
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import Context, DiagramBuilder, DiscreteValues, LeafSystem
 
 from drake_prosthesis.systems.forearm import MOUNT_JOINTS, add_forearm_mount
 
@@ -88,3 +89,454 @@ def add_forearm_rig(builder: DiagramBuilder, time_step: float = 0.001,
     plant.set_gravity_enabled(inst, False)
     plant.Finalize()
     return ForearmRig(plant, scene_graph, inst, mount, out)
+
+
+# =============================================================================================
+# The virtual user
+# =============================================================================================
+class Display(IntEnum):
+    """Hand states the virtual user reads from the controller's display/state output.
+
+    A controller (or a small adapter in front of the user's ``display`` input) reports one of
+    these codes; the user reacts to a change after their reaction time.
+    """
+
+    IDLE = 0
+    RECOGNIZING = 1
+    SUGGESTING = 2
+    PRESHAPING = 3
+    CLOSING = 4
+    HOLDING = 5
+    OPENING = 6
+
+
+SCHEMES = ("SAC", "SAP", "CSC")
+TRIGGERS = ("flexor", "extensor", "co")
+
+
+@dataclass
+class SubjectParams:
+    """One virtual subject. Times in s, lengths in m, angles in rad, activations in [0, 1].
+
+    Attributes
+    ----------
+    reach_duration_s : float
+        Duration of a minimum-jerk reach (the subject's speed).
+    lift_duration_s : float
+        Duration of the lift and of the rotation after the grasp.
+    reaction_time_s : float
+        Delay between a display change and the subject's response.
+    command_level : float
+        Activation of a deliberate contraction, fraction of MVC.
+    pulse_duration_s : float
+        Length of a command pulse.
+    co_contraction_lag_s : float
+        How much later the second muscle of a co-contraction starts.
+    mvc_rms_v : tuple of float
+        Flexor, extensor sEMG RMS at MVC (feeds :class:`EmgSourceParams`), V.
+    tremor_amplitude_m, tremor_amplitude_rad : float
+        Physiological tremor of the forearm (translation, rotation).
+    tremor_frequency_hz : float
+    shake_amplitude_m, shake_frequency_hz, shake_duration_s : float
+        The subject's quick shaking motion (sideways).
+    unintended_contractions_per_min : float
+        Rate of mistaken short contractions (Poisson).
+    seed : int
+        Seed of the subject's tremor phases and mistake times.
+    """
+
+    reach_duration_s: float = 1.0
+    lift_duration_s: float = 0.8
+    reaction_time_s: float = 0.35
+    command_level: float = 0.5
+    pulse_duration_s: float = 0.3
+    co_contraction_lag_s: float = 0.02
+    mvc_rms_v: tuple[float, float] = (0.5e-3, 0.4e-3)
+    tremor_amplitude_m: float = 5e-4
+    tremor_amplitude_rad: float = 3e-3
+    tremor_frequency_hz: float = 9.0
+    shake_amplitude_m: float = 0.03
+    shake_frequency_hz: float = 4.0
+    shake_duration_s: float = 1.0
+    unintended_contractions_per_min: float = 0.0
+    seed: int = 0
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        for name in ("reach_duration_s", "lift_duration_s", "pulse_duration_s", "shake_duration_s",
+                     "shake_frequency_hz", "tremor_frequency_hz"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"SubjectParams.{name} must be > 0, got {getattr(self, name)}")
+        for name in ("reaction_time_s", "co_contraction_lag_s", "tremor_amplitude_m", "tremor_amplitude_rad",
+                     "shake_amplitude_m", "unintended_contractions_per_min"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"SubjectParams.{name} must be >= 0, got {getattr(self, name)}")
+        if not 0 < self.command_level <= 1:
+            raise ValueError(f"SubjectParams.command_level must be in (0, 1], got {self.command_level}")
+        if self.pulse_duration_s < 2 * _RAMP_S:
+            raise ValueError(f"SubjectParams.pulse_duration_s must be >= {2 * _RAMP_S} s, got {self.pulse_duration_s}")
+
+
+@dataclass
+class SubjectDistribution:
+    """Population of virtual subjects: median and spread (log-normal sigma) per parameter.
+
+    Synthetic: chosen to be plausible for able-bodied subjects wearing a self-experience
+    shaft (reaction times of choice tasks, brisk reaches, contractions at about half MVC);
+    they are not fitted to the thesis' study.
+    """
+
+    reach_duration_s: tuple[float, float] = (1.0, 0.2)
+    lift_duration_s: tuple[float, float] = (0.8, 0.15)
+    reaction_time_s: tuple[float, float] = (0.35, 0.2)
+    command_level: tuple[float, float] = (0.45, 0.25)
+    pulse_duration_s: tuple[float, float] = (0.3, 0.2)
+    co_contraction_lag_s: tuple[float, float] = (0.02, 0.5)
+    mvc_rms_v: tuple[float, float] = (0.5e-3, 0.4)
+    tremor_amplitude_m: tuple[float, float] = (5e-4, 0.4)
+    unintended_contractions_per_min: tuple[float, float] = (0.3, 0.8)
+
+    def sample(self, seed: int, n: int = 1) -> list[SubjectParams]:
+        """Draw ``n`` subjects; subject i of a seed is the same whatever ``n`` is."""
+        out = []
+        for i in range(n):
+            rng = np.random.default_rng([int(seed), i])
+
+            def ln(spec):
+                med, sig = spec
+                return float(med * np.exp(sig * rng.standard_normal()))
+
+            s = SubjectParams(
+                reach_duration_s=float(np.clip(ln(self.reach_duration_s), 0.5, 2.5)),
+                lift_duration_s=float(np.clip(ln(self.lift_duration_s), 0.4, 2.0)),
+                reaction_time_s=float(np.clip(ln(self.reaction_time_s), 0.15, 1.0)),
+                command_level=float(np.clip(ln(self.command_level), 0.25, 0.9)),
+                pulse_duration_s=float(np.clip(ln(self.pulse_duration_s), 0.15, 0.6)),
+                co_contraction_lag_s=float(np.clip(ln(self.co_contraction_lag_s), 0.0, 0.05)),
+                mvc_rms_v=(float(np.clip(ln(self.mvc_rms_v), 0.1e-3, 2e-3)),
+                           float(np.clip(ln(self.mvc_rms_v), 0.1e-3, 2e-3))),
+                tremor_amplitude_m=float(np.clip(ln(self.tremor_amplitude_m), 0.0, 3e-3)),
+                unintended_contractions_per_min=float(ln(self.unintended_contractions_per_min)),
+                seed=int(rng.integers(0, 2**31 - 1)),
+            )
+            out.append(s)
+        return out
+
+
+@dataclass
+class VirtualUserTask:
+    """What the subject is asked to do in one episode.
+
+    Attributes
+    ----------
+    scheme : str
+        ``"SAC"``, ``"SAP"`` or ``"CSC"`` (thesis 5.4.2).
+    start_q : tuple of float
+        Mount positions (x, y, z, yaw, pitch, roll) at the start.
+    grasp_q : tuple of float
+        Mount positions at the grasp (e.g. ``forearm.mount_positions(palm_grasp_pose(...))``).
+        Its roll is the approach: the subject takes this orientation before the first command,
+        so the IMU sees a top or side approach.
+    view_distance_m : float
+        Where the subject aims the palm camera: back from the grasp along the palm normal.
+    lift_height_m, rotate_deg, hold_s : float
+        Assessment protocol after the grasp (thesis 5.2: lift, hold 3 s, rotate 90 deg, hold 3 s).
+    rotate_sign : float
+        Direction of the rotation in roll (+1 / -1).
+    trigger : str
+        Muscle(s) for the SAC/SAP commands: ``"flexor"``, ``"extensor"`` or ``"co"``.
+    csc_wrist_rotation_s : float
+        CSC: how long the subject drives the wrist in wrist mode (0: no wrist rotation needed).
+    csc_wrist_channel : str
+        CSC: ``"flexor"`` or ``"extensor"`` for the wrist rotation direction.
+    wait_timeout_s : float
+        Longest wait for an awaited display state before the subject carries on.
+    close_hold_max_s : float
+        SAP / CSC: longest flexor hold to close the hand.
+    open_loop_wait_s : float
+        Without a connected display: how long the subject waits where they would watch it.
+    max_switches : int
+        SAC/SAP: how often the subject shakes to switch a wrong suggestion before accepting.
+    """
+
+    scheme: str = "SAC"
+    start_q: tuple = (0.35, 0.13, 0.15, 0.0, 0.0, np.pi)
+    grasp_q: tuple = (0.35, 0.0, 0.2, 0.0, 0.0, np.pi)
+    view_distance_m: float = 0.12
+    lift_height_m: float = 0.1
+    rotate_deg: float = 90.0
+    rotate_sign: float = -1.0
+    hold_s: float = 3.0
+    trigger: str = "flexor"
+    csc_wrist_rotation_s: float = 0.0
+    csc_wrist_channel: str = "extensor"
+    wait_timeout_s: float = 5.0
+    close_hold_max_s: float = 2.5
+    open_loop_wait_s: float = 1.0
+    max_switches: int = 3
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"VirtualUserTask.scheme must be one of {SCHEMES}, got {self.scheme!r}")
+        if self.trigger not in TRIGGERS:
+            raise ValueError(f"VirtualUserTask.trigger must be one of {TRIGGERS}, got {self.trigger!r}")
+        if self.csc_wrist_channel not in ("flexor", "extensor"):
+            raise ValueError(f"VirtualUserTask.csc_wrist_channel must be 'flexor' or 'extensor', got {self.csc_wrist_channel!r}")
+        for name in ("start_q", "grasp_q"):
+            v = np.asarray(getattr(self, name), float)
+            if v.shape != (6,) or not np.all(np.isfinite(v)):
+                raise ValueError(f"VirtualUserTask.{name} must be 6 finite mount positions, got {getattr(self, name)}")
+        for name in ("view_distance_m", "lift_height_m", "hold_s", "wait_timeout_s", "close_hold_max_s",
+                     "open_loop_wait_s", "csc_wrist_rotation_s"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"VirtualUserTask.{name} must be >= 0, got {getattr(self, name)}")
+
+
+_RAMP_S = 0.04  # rise / fall of a voluntary contraction
+_CHANNELS = {"flexor": (0,), "extensor": (1,), "co": (0, 1)}
+
+
+def _min_jerk_pos_vel(s: float, T: float):
+    s = min(max(s, 0.0), 1.0)
+    return 10 * s**3 - 15 * s**4 + 6 * s**5, (30 * s**2 - 60 * s**3 + 30 * s**4) / T
+
+
+def _ramp(tau: float, duration: float) -> float:
+    """Raised-cosine on/off envelope of a contraction lasting ``duration``."""
+    if tau < 0 or tau > duration:
+        return 0.0
+    r = min(tau, duration - tau, _RAMP_S) / _RAMP_S
+    return 0.5 * (1 - np.cos(np.pi * r))
+
+
+def palm_normal(q: np.ndarray) -> np.ndarray:
+    """Palm normal (+z volar) in world for mount positions q = (x, y, z, yaw, pitch, roll)."""
+    return RollPitchYaw(q[5], q[4], q[3]).ToRotationMatrix().col(2)
+
+
+class VirtualUser(LeafSystem):
+    """A closed-loop model of the person wearing the prosthesis.
+
+    The user follows a script of actions for the task's control scheme, reacting to the
+    controller's display after a reaction time:
+
+    * SAC: aim the palm at the object in the approach orientation (top / side roll), pulse
+      (take an image), wait for the suggestion; shake to switch a wrong one; pulse to accept;
+      reach (minimum jerk); wait until the hand holds the object; lift, hold, rotate, hold.
+    * SAP: as SAC, but after the reach hold the flexor until the hand holds the object.
+    * CSC: aim; optionally co-contract (wrist mode), hold the wrist muscle, co-contract (hand
+      mode); reach; hold the flexor until the hand holds the object; lift, hold, rotate, hold.
+
+    Tremor rides on every pose; unintended short contractions happen at the subject's rate.
+
+    Ports
+    -----
+    input ``display`` (2,), optional: [``Display`` code, suggestion ok (1) / wrong (0)].
+        Unconnected, the user waits ``open_loop_wait_s`` where they would watch the display,
+        holds a closing contraction for half of ``close_hold_max_s`` and accepts every suggestion.
+    output ``forearm_desired_state`` (12,): mount positions (x, y, z m; yaw, pitch, roll rad)
+        then rates, for the station's ``forearm_desired_state`` input.
+    output ``muscle_activation`` (2,): flexor, extensor activation in [0, 1].
+    output ``action_index`` (1,): index into :attr:`action_names` (-1 when the script is done).
+    """
+
+    def __init__(self, task: VirtualUserTask | None = None, subject: SubjectParams | None = None,
+                 rate_hz: float = 100.0, horizon_s: float = 120.0):
+        super().__init__()
+        self.task = task = task or VirtualUserTask()
+        self.subject = subj = subject or SubjectParams()
+        task.validate()
+        subj.validate()
+        if rate_hz <= 0:
+            raise ValueError(f"rate_hz must be > 0, got {rate_hz}")
+        self._dt = 1.0 / rate_hz
+        self.actions = self._script()
+        self.action_names = [a[0] + (":" + a[1]["label"] if "label" in a[1] else "") for a in self.actions]
+        rng = np.random.default_rng([subj.seed, 0x5553])
+        self._tremor_phase = rng.uniform(0, 2 * np.pi, 6)
+        n_mistakes = rng.poisson(subj.unintended_contractions_per_min * horizon_s / 60.0)
+        self.mistakes = sorted((float(t), int(c)) for t, c in zip(rng.uniform(0, horizon_s, n_mistakes),
+                                                                  rng.integers(0, 2, n_mistakes)))
+        """Times (s) and channels of the subject's unintended contractions."""
+
+        self._display = self.DeclareVectorInputPort("display", 2)
+        q0 = np.asarray(task.start_q, float)
+        # mem: [idx, t_start, t_seen, switches, sub, release_t] + q_base(6) + q0(6) + goal(6)
+        first_goal = np.asarray(self.actions[0][1]["goal"], float)  # the script starts with a move
+        mem0 = np.concatenate([[0, 0, -1, 0, 0, -1], q0, q0, first_goal])
+        self._mem = self.DeclareDiscreteState(mem0)
+        self._q = self.DeclareDiscreteState(np.concatenate([q0, np.zeros(6)]))
+        self._act = self.DeclareDiscreteState(2)
+        self._idx = self.DeclareDiscreteState([0.0])
+        self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
+        self.DeclareStateOutputPort("forearm_desired_state", self._q)
+        self.DeclareStateOutputPort("muscle_activation", self._act)
+        self.DeclareStateOutputPort("action_index", self._idx)
+
+    # -- the script ------------------------------------------------------------------------
+    def _script(self) -> list:
+        t, s = self.task, self.subject
+        grasp = np.asarray(t.grasp_q, float)
+        view = grasp.copy()
+        view[:3] -= t.view_distance_m * palm_normal(grasp)
+        trig = _CHANNELS[t.trigger]
+        A = []
+        A.append(("move", dict(label="aim", goal=view, T=s.reach_duration_s)))
+        A.append(("dwell", dict(T=s.reaction_time_s)))
+        if t.scheme in ("SAC", "SAP"):
+            A.append(("pulse", dict(label="trigger", ch=trig)))
+            wait_idx = len(A)
+            A.append(("wait", dict(label="suggestion", codes={Display.SUGGESTING})))
+            A.append(("decide", dict(back_to=wait_idx)))
+            A.append(("pulse", dict(label="accept", ch=trig)))
+            A.append(("move", dict(label="reach", goal=grasp, T=s.reach_duration_s)))
+            if t.scheme == "SAC":
+                A.append(("wait", dict(label="grasped", codes={Display.HOLDING})))
+            else:
+                A.append(("hold", dict(label="close", ch=(0,), codes={Display.HOLDING}, max=t.close_hold_max_s)))
+        else:
+            if t.csc_wrist_rotation_s > 0:
+                A.append(("pulse", dict(label="wrist_mode", ch=(0, 1))))
+                A.append(("dwell", dict(T=s.reaction_time_s)))
+                A.append(("hold", dict(label="wrist", ch=_CHANNELS[t.csc_wrist_channel], codes=set(),
+                                       max=t.csc_wrist_rotation_s)))
+                A.append(("dwell", dict(T=s.reaction_time_s)))
+                A.append(("pulse", dict(label="hand_mode", ch=(0, 1))))
+                A.append(("dwell", dict(T=s.reaction_time_s)))
+            A.append(("move", dict(label="reach", goal=grasp, T=s.reach_duration_s)))
+            A.append(("hold", dict(label="close", ch=(0,), codes={Display.HOLDING}, max=t.close_hold_max_s)))
+        up = np.zeros(6)
+        up[2] = t.lift_height_m
+        rot = np.zeros(6)
+        rot[5] = t.rotate_sign * np.radians(t.rotate_deg)
+        A.append(("move", dict(label="lift", delta=up, T=s.lift_duration_s)))
+        A.append(("dwell", dict(label="hold", T=t.hold_s)))
+        A.append(("move", dict(label="rotate", delta=rot, T=s.lift_duration_s)))
+        A.append(("dwell", dict(label="hold_rotated", T=t.hold_s)))
+        return A
+
+    # -- helpers ---------------------------------------------------------------------------------
+    def _read_display(self, context):
+        if not self._display.HasValue(context):
+            return None, 1.0
+        v = self._display.Eval(context)
+        return int(round(v[0])), float(v[1])
+
+    def _contraction(self, ch, tau, duration, level) -> np.ndarray:
+        a = np.zeros(2)
+        lag = self.subject.co_contraction_lag_s if len(ch) == 2 else 0.0
+        for i, c in enumerate(ch):
+            a[c] = level * _ramp(tau - i * lag, duration)
+        return a
+
+    # -- update ----------------------------------------------------------------------------------
+    def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
+        t = context.get_time()
+        s, task = self.subject, self.task
+        m = context.get_discrete_state(self._mem).value().copy()
+        idx, t0, t_seen, switches, sub, release_t = int(m[0]), m[1], m[2], int(m[3]), int(m[4]), m[5]
+        q_base, q0, goal = m[6:12], m[12:18], m[18:24]
+        code, ok = self._read_display(context)
+        act = np.zeros(2)
+        qd = np.zeros(6)
+        offset = np.zeros(6)
+        offset_d = np.zeros(6)
+
+        for _ in range(8):  # zero-length actions chain within one update
+            if idx >= len(self.actions):
+                break
+            kind, a = self.actions[idx]
+            tau = t - t0
+            finished = False
+            if kind == "move":
+                T = a["T"]
+                frac, rate = _min_jerk_pos_vel(tau / T, T)
+                q_base = q0 + (goal - q0) * frac
+                qd = (goal - q0) * rate if tau < T else np.zeros(6)
+                finished = tau >= T
+            elif kind == "dwell":
+                finished = tau >= a["T"]
+            elif kind == "pulse":
+                act = self._contraction(a["ch"], tau, s.pulse_duration_s, s.command_level)
+                finished = tau >= s.pulse_duration_s + s.co_contraction_lag_s + self._dt
+            elif kind == "wait":
+                if t_seen < 0:
+                    seen = (code in a["codes"]) if code is not None else tau >= task.open_loop_wait_s
+                    if seen or tau >= task.wait_timeout_s:
+                        t_seen = t
+                finished = t_seen >= 0 and t - t_seen >= s.reaction_time_s
+            elif kind == "decide":
+                if sub == 0:
+                    if ok < 0.5 and switches < task.max_switches:
+                        sub = 1  # shake to switch the suggestion
+                    else:
+                        finished = True
+                if sub == 1:
+                    D, f, A_ = s.shake_duration_s, s.shake_frequency_hz, s.shake_amplitude_m
+                    if tau < D:
+                        env = np.sin(np.pi * tau / D) ** 2
+                        denv = np.pi / D * np.sin(2 * np.pi * tau / D)
+                        w = 2 * np.pi * f
+                        offset[1] = A_ * env * np.sin(w * tau)
+                        offset_d[1] = A_ * (denv * np.sin(w * tau) + env * w * np.cos(w * tau))
+                    else:
+                        switches += 1
+                        idx, t0, t_seen, sub = a["back_to"], t, -1.0, 0
+                        q0 = q_base.copy()
+                        continue
+            elif kind == "hold":
+                L = s.command_level
+                if release_t < 0:
+                    seen = (code in a["codes"]) if (code is not None and a["codes"]) else False
+                    if code is None and a["codes"]:
+                        limit = 0.5 * a["max"]
+                    else:
+                        limit = a["max"]
+                    if seen and t_seen < 0:
+                        t_seen = t
+                    if (t_seen >= 0 and t - t_seen >= s.reaction_time_s) or tau >= limit:
+                        release_t = t
+                if release_t < 0:
+                    act = self._contraction(a["ch"], tau, np.inf, L)
+                else:
+                    down = t - release_t
+                    act = np.zeros(2)
+                    for c in a["ch"]:
+                        act[c] = L * (0.5 * (1 + np.cos(np.pi * min(down / _RAMP_S, 1.0))))
+                    finished = down >= _RAMP_S + self._dt
+            if not finished:
+                break
+            idx += 1
+            t0, t_seen, sub, release_t = t, -1.0, 0, -1.0
+            q0 = q_base.copy()
+            if idx < len(self.actions):
+                nk, na = self.actions[idx]
+                if nk == "move":
+                    goal = np.asarray(na["goal"], float) if "goal" in na else q_base + na["delta"]
+            act = np.zeros(2)
+
+        # Tremor and unintended contractions ride on top of the script.
+        w = 2 * np.pi * s.tremor_frequency_hz
+        amp = np.array([s.tremor_amplitude_m] * 3 + [s.tremor_amplitude_rad] * 3)
+        offset += amp * np.sin(w * t + self._tremor_phase)
+        offset_d += amp * w * np.cos(w * t + self._tremor_phase)
+        for tm, c in self.mistakes:
+            if tm <= t <= tm + 0.2:
+                act[c] = max(act[c], 0.6 * s.command_level * _ramp(t - tm, 0.2))
+            elif tm > t:
+                break
+
+        m[0:6] = [idx, t0, t_seen, switches, sub, release_t]
+        m[6:12], m[12:18], m[18:24] = q_base, q0, goal
+        discrete_state.set_value(self._mem, m)
+        discrete_state.set_value(self._q, np.concatenate([q_base + offset, qd + offset_d]))
+        discrete_state.set_value(self._act, np.clip(act, 0.0, 1.0))
+        discrete_state.set_value(self._idx, [idx if idx < len(self.actions) else -1])
+
+    def emg_source_params(self, **overrides) -> "EmgSourceParams":
+        """EMG source parameters of this subject (their MVC amplitudes), e.g. for :func:`add_emg`."""
+        from drake_prosthesis.systems.emg import EmgSourceParams
+        kw = dict(mvc_rms_v=self.subject.mvc_rms_v, seed=self.subject.seed)
+        kw.update(overrides)
+        return EmgSourceParams(**kw)

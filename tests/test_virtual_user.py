@@ -1,0 +1,137 @@
+"""VirtualUser: reaches its target, issues each scheme's commands, reacts to the display."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
+
+from drake_prosthesis.systems.emg import EmgDecoderParams, EmgSource, add_emg, run_calibration_protocol
+from drake_prosthesis.systems.imu import add_imu, add_imu_gestures
+from drake_prosthesis.systems.virtual_user import (Display, SubjectDistribution, SubjectParams, VirtualUser,
+                                                   VirtualUserTask, add_forearm_rig)
+
+GRASP = (0.35, 0.0, 0.2, 0.0, 0.0, np.pi)
+SUBJECT = SubjectParams(reaction_time_s=0.3, reach_duration_s=0.8, seed=5)
+
+
+def episode(task, subject=SUBJECT, display=None, t_end=None, with_imu=False, every=0.05):
+    b = DiagramBuilder()
+    rig = add_forearm_rig(b)
+    user = b.AddNamedSystem("user", VirtualUser(task, subject))
+    b.Connect(user.GetOutputPort("forearm_desired_state"), rig.desired_state_input_port)
+    src_params = user.emg_source_params()
+    cal = run_calibration_protocol(EmgSource(src_params))
+    source, decoder = add_emg(b, src_params, EmgDecoderParams(calibration=cal))
+    b.Connect(user.GetOutputPort("muscle_activation"), source.GetInputPort("muscle_activation"))
+    ges = None
+    if with_imu:
+        imu = add_imu(b, rig.plant, rig.plant.GetFrameByName("imu", rig.prosthesis))
+        _, ges = add_imu_gestures(b, imu.GetOutputPort("measurement"))
+    if display is not None:
+        times, codes, oks = display
+        src = b.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(times, np.vstack([codes, oks]))))
+        b.Connect(src.get_output_port(), user.GetInputPort("display"))
+    sim = Simulator(b.Build())
+    root = sim.get_mutable_context()
+    rig.set_mount_pose(rig.plant.GetMyMutableContextFromRoot(root), task.start_q)
+    plant_ctx = rig.plant.GetMyContextFromRoot(root)
+    log = []
+    t_end = t_end or 30.0
+    for t in np.arange(every, t_end + 1e-9, every):
+        sim.AdvanceTo(t)
+        idx = user.GetOutputPort("action_index").Eval(user.GetMyContextFromRoot(root))[0]
+        log.append(dict(
+            t=t, idx=int(idx),
+            q=rig.plant.GetPositions(plant_ctx, rig.mount).copy(),
+            counts=decoder.GetOutputPort("command_counts").Eval(decoder.GetMyContextFromRoot(root)).copy(),
+            last=decoder.GetOutputPort("last_command").Eval(decoder.GetMyContextFromRoot(root)).copy(),
+            shakes=ges.GetOutputPort("shake_count").Eval(ges.GetMyContextFromRoot(root))[0] if ges else 0))
+        if idx < 0:
+            break
+    return user, log
+
+
+def action_end(user, log, name):
+    """Time the script moved past the action called ``name``."""
+    i = user.action_names.index(name)
+    return next(e["t"] for e in log if e["idx"] > i or e["idx"] < 0)
+
+
+def test_sac_reaches_target_and_issues_two_flexor_pulses():
+    task = VirtualUserTask(scheme="SAC", grasp_q=GRASP, hold_s=0.5, open_loop_wait_s=0.6)
+    user, log = episode(task)
+    assert log[-1]["idx"] == -1, "script did not finish"
+    assert log[-1]["counts"].tolist() == [2, 0, 0]
+    t_reach = action_end(user, log, "move:reach")
+    at_grasp = next(e for e in log if e["t"] >= t_reach + 0.1)
+    np.testing.assert_allclose(at_grasp["q"][:3], GRASP[:3], atol=4e-3)   # tremor ~0.5 mm
+    np.testing.assert_allclose(at_grasp["q"][3:], GRASP[3:], atol=0.02)
+    final = np.array(GRASP) + np.array([0, 0, task.lift_height_m, 0, 0, -np.pi / 2])
+    np.testing.assert_allclose(log[-1]["q"], final, atol=0.02)
+
+
+def test_sap_holds_the_flexor_to_close():
+    task = VirtualUserTask(scheme="SAP", grasp_q=GRASP, hold_s=0.3, open_loop_wait_s=0.6)
+    user, log = episode(task)
+    assert log[-1]["counts"].tolist() == [3, 0, 0]
+
+
+def test_csc_switches_mode_by_co_contraction_and_holds_each_muscle():
+    task = VirtualUserTask(scheme="CSC", grasp_q=GRASP, hold_s=0.3, csc_wrist_rotation_s=0.8)
+    user, log = episode(task)
+    # wrist (extensor hold), close (flexor hold), two co-contractions for the mode switches.
+    assert log[-1]["counts"].tolist() == [1, 1, 2]
+
+
+def test_user_reacts_to_display_shakes_off_a_wrong_suggestion_and_waits_for_the_grasp():
+    s = SUBJECT
+    task = VirtualUserTask(scheme="SAC", grasp_q=GRASP, hold_s=0.3)
+    t_suggest, t_fixed, t_hold = 2.5, 3.2, 7.0
+    display = ([0.0, t_suggest, t_fixed, t_hold, 60.0],
+               [Display.IDLE, Display.SUGGESTING, Display.SUGGESTING, Display.HOLDING, Display.HOLDING],
+               [1, 0, 1, 1, 1])
+    user, log = episode(task, display=display, with_imu=True)
+    # One shake (seen by the IMU gesture detector), then the accept pulse after a second look.
+    assert log[-1]["shakes"] == 1
+    assert log[-1]["counts"].tolist() == [2, 0, 0]
+    t_shake_end = t_suggest + s.reaction_time_s + s.shake_duration_s
+    t_accept_expected = t_shake_end + s.reaction_time_s
+    second = next(e for e in log if e["counts"][0] == 2)
+    assert t_accept_expected < second["last"][1] < t_accept_expected + 0.25
+    # The lift starts a reaction time after the display shows the grasp.
+    t_reach = action_end(user, log, "move:reach")
+    t_lift = next(e["t"] for e in log if e["t"] > t_reach and e["q"][2] > GRASP[2] + 0.005)
+    assert t_hold + s.reaction_time_s < t_lift < t_hold + s.reaction_time_s + 0.35
+
+
+def test_subjects_are_seeded_and_varied():
+    dist = SubjectDistribution()
+    a, b = dist.sample(seed=1, n=20), dist.sample(seed=1, n=20)
+    assert a == b
+    assert dist.sample(seed=1, n=3) == a[:3]
+    assert dist.sample(seed=2, n=1)[0] != a[0]
+    rt = np.array([s.reaction_time_s for s in a])
+    assert 0.15 <= rt.min() and rt.max() <= 1.0 and rt.std() > 0.02
+    for s in a:
+        s.validate()
+
+
+def test_mistakes_add_unintended_contractions():
+    task = VirtualUserTask(scheme="SAC", grasp_q=GRASP, hold_s=0.3, open_loop_wait_s=0.6)
+    clumsy = SubjectParams(reaction_time_s=0.3, reach_duration_s=0.8, seed=5, unintended_contractions_per_min=20.0)
+    user = VirtualUser(task, clumsy, horizon_s=12.0)
+    assert len(user.mistakes) > 0
+    ctx = user.CreateDefaultContext()
+    tm, c = user.mistakes[0]
+    sim = Simulator(user, ctx)
+    sim.AdvanceTo(tm + 0.1)
+    assert user.GetOutputPort("muscle_activation").Eval(ctx)[c] > 0.1
+
+
+def test_bad_task_is_named():
+    with pytest.raises(ValueError, match="scheme"):
+        VirtualUser(VirtualUserTask(scheme="manual"))
+    with pytest.raises(ValueError, match="grasp_q"):
+        VirtualUser(VirtualUserTask(grasp_q=(0, 0, 0)))
