@@ -186,9 +186,30 @@ def primitive_wrenches(
     return _primitive_wrenches(*_validate(points, normals, mu, num_edges, torque_scale))
 
 
+def _regular_simplex_directions() -> np.ndarray:
+    """Seven unit vectors in R^6 pointing to the vertices of a regular simplex."""
+    e = np.eye(7) - 1.0 / 7.0
+    basis = np.linalg.svd(e)[2][:6]
+    d = e @ basis.T
+    return np.ascontiguousarray((d / np.linalg.norm(d, axis=1, keepdims=True)).T)
+
+
+_SIMPLEX_DIRECTIONS = _regular_simplex_directions()  # (6, 7)
+
+
 def _initial_simplex(w: np.ndarray) -> np.ndarray | None:
-    """Seven affinely independent wrenches (greedy, largest spread), or None if w is flat."""
+    """Seven affinely independent wrenches, or None if w is flat.
+
+    First try the support points along the vertices of a regular simplex (one product, and they
+    usually enclose the origin); otherwise pick greedily by largest spread.
+    """
     scale = float(np.abs(w).max())
+    idx = (w @ _SIMPLEX_DIRECTIONS).argmax(0)
+    if len(np.unique(idx)) == 7:
+        edges = w[idx[1:]] - w[idx[0]]
+        sv = np.linalg.svd(edges, compute_uv=False)
+        if sv[-1] > 1e-6 * scale:
+            return idx
     d = w - w.mean(axis=0)
     idx = [int(np.argmax(np.einsum("ij,ij->i", d, d)))]
     base = w[idx[0]]
