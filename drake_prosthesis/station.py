@@ -79,8 +79,12 @@ class Station:
     controllers: dict = field(default_factory=dict)
 
 
-def add_plant_and_models(builder, scenario: Scenario):
-    """Plant + scene graph with table, object, mount and hand; returns a dict of handles."""
+def add_plant_and_models(builder, scenario: Scenario, customize=None):
+    """Plant + scene graph with table, object, mount and hand; returns a dict of handles.
+
+    ``customize(plant, hand_instance)``, if given, runs just before ``Finalize`` (add fixtures,
+    extra objects or sensors' frames there).
+    """
     mode = scenario.contact_mode
     config = MultibodyPlantConfig(
         time_step=scenario.step,
@@ -113,6 +117,8 @@ def add_plant_and_models(builder, scenario: Scenario):
     _filter_hand_collisions(plant, scene_graph, hand)
     motors = default_motors()
     set_reflected_inertia(plant, hand, motors, dims)
+    if customize is not None:
+        customize(plant, hand)
     plant.Finalize()
     return dict(plant=plant, scene_graph=scene_graph, hand=hand, object_instance=obj,
                 object_body=plant.GetBodyByName(OBJECT_BODY, obj), mount=mount, dims=dims,
@@ -140,15 +146,16 @@ def _filter_hand_collisions(plant, scene_graph, hand):
 
 
 def build_station(scenario: Scenario, meshcat: Meshcat | None = None,
-                  controller: str = "python") -> Station:
+                  controller: str = "python", customize=None) -> Station:
     """Build the station diagram of ``scenario``.
 
     ``controller``: ``python`` uses :class:`CascadedMotorController` (one per motor);
     ``cpp`` uses an equivalent stand-in made of Drake C++ primitives (P position loop, velocity
     cap, P velocity loop, current limit; no integral action) for benchmarking.
+    ``customize``: see :func:`add_plant_and_models`.
     """
     builder = DiagramBuilder()
-    h = add_plant_and_models(builder, scenario)
+    h = add_plant_and_models(builder, scenario, customize)
     plant, hand = h["plant"], h["hand"]
     maps = TransmissionMaps(plant, hand, h["dims"], h["motors"])
     sensor, act = maps.add_to(builder)

@@ -1,0 +1,82 @@
+"""CascadedMotorController: thesis 5.2 gains, velocity caps, integral action, anti-windup."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.framework import DiagramBuilder
+
+from drake_prosthesis.systems import motor_control as mc
+from drake_prosthesis.systems.motor_control import CascadedMotorController, finger_motor, thumb_motor
+
+
+def _step(ctrl, command, position, velocity, n=1, effort=None, context=None):
+    ctx = context or ctrl.CreateDefaultContext()
+    ctrl.command_port.FixValue(ctx, [command])
+    ctrl.position_port.FixValue(ctx, [position])
+    ctrl.velocity_port.FixValue(ctx, [velocity])
+    if effort is not None:
+        ctrl.effort_limit_port.FixValue(ctx, [effort])
+    for _ in range(n):
+        state = ctx.get_mutable_discrete_state()
+        ctrl._update(ctx, state)  # one controller period
+    return ctx
+
+
+def test_thesis_numbers_live_in_one_place():
+    assert mc.POSITION_KP == 0.5 and mc.POSITION_KI == 1e-6 and mc.VELOCITY_KP == 100.0
+    assert thumb_motor().velocity_limit == 4.25 and finger_motor().velocity_limit == 6.37
+    # full closure at the cap takes the published 0.73 s
+    assert finger_motor().closing_time == pytest.approx(0.73)
+    assert thumb_motor().closing_time == pytest.approx(0.73)
+
+
+@pytest.mark.parametrize("motor", [thumb_motor(), finger_motor()])
+def test_velocity_command_is_capped(motor):
+    ctrl = CascadedMotorController(motor, period=0.001)
+    ctx = _step(ctrl, 1.0, 0.0, 0.0)
+    assert ctrl.GetOutputPort("velocity_command").Eval(ctx)[0] == pytest.approx(motor.velocity_limit)
+    ctx = _step(ctrl, 0.0, motor.travel_turns, 0.0)
+    assert ctrl.GetOutputPort("velocity_command").Eval(ctx)[0] == pytest.approx(-motor.velocity_limit)
+    # torque = kt * Kv * (v_cmd - v), the current limited
+    ctx = _step(ctrl, 1.0, 0.0, 0.0)
+    assert ctrl.GetOutputPort("torque").Eval(ctx)[0] == pytest.approx(motor.stall_torque)
+
+
+def test_position_loop_gain_and_integral_action():
+    motor = finger_motor()
+    ctrl = CascadedMotorController(motor, period=0.001)
+    target = 0.5 * motor.travel_turns
+    err_turns = 0.01  # 3.6 deg: unsaturated (0.5 * 3.6 = 1.8 turns/s < cap)
+    ctx = _step(ctrl, 0.5, target - err_turns, 0.0, n=1)
+    vcmd1 = ctrl.GetOutputPort("velocity_command").Eval(ctx)[0]
+    assert vcmd1 == pytest.approx(0.5 * 3.6, rel=1e-6)
+    ctx = _step(ctrl, 0.5, target - err_turns, 0.0, n=999, context=ctx)
+    integral = ctx.get_discrete_state(0).GetAtIndex(0)
+    assert integral == pytest.approx(1000 * 3.6 * 0.001, rel=1e-6)  # deg s after 1000 periods
+    vcmd = ctrl.GetOutputPort("velocity_command").Eval(ctx)[0]
+    assert vcmd > vcmd1  # the integral term adds to the command
+
+
+def test_anti_windup_freezes_integrator_when_saturated():
+    motor = finger_motor()
+    ctrl = CascadedMotorController(motor, period=0.001)
+    ctx = _step(ctrl, 1.0, 0.0, 0.0, n=500)  # a blocked finger: huge error for 0.5 s
+    assert ctx.get_discrete_state(0).GetAtIndex(0) == 0.0
+
+
+def test_nan_command_holds_last_target_and_effort_limit_scales_current():
+    motor = thumb_motor()
+    ctrl = CascadedMotorController(motor, period=0.001)
+    ctx = _step(ctrl, 0.4, 0.0, 0.0)
+    ctx = _step(ctrl, float("nan"), 0.0, 0.0, context=ctx)
+    assert ctx.get_discrete_state(0).GetAtIndex(4) == pytest.approx(0.4 * motor.travel_turns)
+    ctx = _step(ctrl, 1.0, 0.0, 0.0, effort=0.25)
+    assert ctrl.GetOutputPort("current").Eval(ctx)[0] == pytest.approx(0.25 * motor.current_limit)
+
+
+def test_bad_parameters_are_rejected():
+    with pytest.raises(ValueError, match="velocity_limit"):
+        CascadedMotorController(mc.MotorParams("x", -1.0, 1.0, 0.1))
+    with pytest.raises(ValueError, match="period"):
+        CascadedMotorController(finger_motor(), period=0.0)
