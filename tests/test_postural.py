@@ -66,8 +66,7 @@ def test_threefold_loss_terms_equal_definitions():
     total, terms = ae.threefold_loss(yi, yj, yh, size[[0, 1]], noise)
     a_i, a_j, a_h = ae.transform(yi), ae.transform(yj), ae.transform(yh)
     rec = ae.inverse_transform(a_i + noise, size[[0, 1]])
-    rec_std = (rec - yi) / ae.x_std_  # reconstruction error in standardised joint units
-    assert terms.reconstruction == pytest.approx(np.mean(rec_std ** 2), rel=1e-9)
+    assert terms.reconstruction == pytest.approx(np.mean(np.degrees(rec - yi) ** 2), rel=1e-9)
     assert terms.same_type == pytest.approx(np.mean((a_i - a_j) ** 2), rel=1e-9)
     assert terms.different_type == pytest.approx(np.mean((a_i - a_h) ** 2), rel=1e-9)
     expected = 1.0 * terms.reconstruction + 0.5 * terms.same_type - 0.15 * terms.different_type

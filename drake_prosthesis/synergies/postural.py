@@ -445,7 +445,8 @@ class SynergyAutoencoder(_SynergyModelMixin):
                 opt.step()
                 epoch_loss += float(total.detach()) * len(b)
             self.loss_curve_.append(epoch_loss / N)
-            bar.set_postfix(loss=f"{self.loss_curve_[-1]:.4f}")
+            if self.verbose and epoch % 10 == 0:
+                bar.set_postfix(loss=f"{self.loss_curve_[-1]:.4f}", refresh=False)
         self.encoder_.eval()
         self.decoder_.eval()
         self._fit_clusters(self.transform(X), labels)
