@@ -142,6 +142,42 @@ def validate_scenario(s: Scenario) -> Scenario:
     return s
 
 
+def _check_against_schema(node, schema, where: str = "") -> None:
+    """Unknown keys and wrong scalar types, named by their dotted key (YAML types are loose)."""
+    import typing
+
+    if not isinstance(node, dict):
+        raise UserError(f"{where or 'scenario'}: expected a mapping of keys, got {node!r}")
+    fields = {f.name: f for f in dataclasses.fields(schema)}
+    hints = typing.get_type_hints(schema)
+    for key, value in node.items():
+        name = f"{where}.{key}" if where else str(key)
+        if key not in fields:
+            raise UserError(f"{name}: unknown key; known keys here: {', '.join(fields)}")
+        hint = hints[key]
+        args = typing.get_args(hint)
+        optional = type(None) in args
+        base = next((a for a in args if a is not type(None)), hint) if optional else hint
+        if value is None:
+            if not optional:
+                raise UserError(f"{name}: a value is required")
+            continue
+        if dataclasses.is_dataclass(base):
+            _check_against_schema(value, base, name)
+        elif base is float:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise UserError(f"{name}: expected a number, got {value!r}")
+        elif base is int:
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise UserError(f"{name}: expected an integer, got {value!r}")
+        elif base is bool:
+            if not isinstance(value, bool):
+                raise UserError(f"{name}: expected true or false, got {value!r}")
+        elif base is str:
+            if not isinstance(value, str):
+                raise UserError(f"{name}: expected a string, got {value!r}")
+
+
 def load_scenario(path: str | Path | None = None, data: str | None = None) -> Scenario:
     """Load and validate a scenario file (or YAML text); errors are UserError one-liners."""
     from pydrake.common.yaml import yaml_load_typed
@@ -153,11 +189,23 @@ def load_scenario(path: str | Path | None = None, data: str | None = None) -> Sc
         data = path.read_text()
     if data is None:
         return validate_scenario(Scenario())
+    import yaml
+
+    where = f"{path}: " if path is not None else ""
+    try:
+        tree = yaml.safe_load(data)
+    except yaml.YAMLError as err:
+        raise UserError(f"{where}not valid YAML: {' '.join(str(err).split())}") from None
+    if tree is None:  # an empty file: all defaults
+        return validate_scenario(Scenario())
+    try:
+        _check_against_schema(tree, Scenario)
+    except UserError as err:
+        raise UserError(f"{where}{err}") from None
     try:
         scenario = yaml_load_typed(schema=Scenario, data=data)
     except Exception as err:  # yaml / type errors from the loader
         msg = " ".join(str(err).split())
-        where = f"{path}: " if path is not None else ""
         raise UserError(f"{where}invalid scenario: {msg}") from None
     return validate_scenario(scenario)
 

@@ -91,10 +91,11 @@ def _default_travel(cap: float) -> float:
 
 # Calibration of the torque constants (drive output, gearhead included): with 0.154 N m/A the
 # default scenario's soup-can power grasp (66 mm cylinder) gave a total finger contact force of
-# 31.9 N at stall; scaled by 40.5 / 31.9 so the stall grasp force is the published 40.5 N
+# 25.5 N at stall (mean over the 3 s hold); scaled by 40.5 / 25.5 so the stall grasp force is the
+# published 40.5 N
 # (Weiner et al. 2022). The thumb is scaled by the same factor to keep the hand's force balance.
 # tests/test_hand_core.py checks the result (40.5 N within 15 %).
-_FORCE_CALIBRATION = GRASP_FORCE_N / 31.9
+_FORCE_CALIBRATION = GRASP_FORCE_N / 25.5
 
 
 def thumb_motor(torque_constant: float = 0.13 * _FORCE_CALIBRATION) -> MotorParams:
