@@ -132,3 +132,13 @@ def test_split_and_cross_validation_helpers():
     assert len(cv["folds"]) == 10
     assert set(cv["per_type_deg"]) == {"cylindrical", "pinch", "spherical"}
     assert all(v > 0 for v in cv["per_type_deg"].values())
+
+
+def test_synergies_import_without_drake_or_torch():
+    import subprocess
+    import sys
+
+    code = ("import sys, drake_prosthesis.synergies; "
+            "print('pydrake' in sys.modules, 'torch' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False"]
