@@ -351,9 +351,12 @@ class StaticForceSynergies:
         if not 0.0 < self.variance_threshold <= 1.0:
             raise UserError(f"variance_threshold must be in (0, 1], got {self.variance_threshold}")
         self.mean_ = f.mean(axis=0)
-        _, sing, vt = np.linalg.svd(f - self.mean_, full_matrices=True)
-        var = np.zeros(N_PADS)
-        var[: sing.size] = sing**2 / (f.shape[0] - 1)
+        centered = f - self.mean_
+        # Eigen-decomposition of the 18 x 18 covariance: cheap for any number of samples.
+        evals, evecs = np.linalg.eigh(centered.T @ centered / (f.shape[0] - 1))
+        order = np.argsort(evals)[::-1]
+        var = np.clip(evals[order], 0.0, None)
+        vt = evecs[:, order].T
         total = var.sum()
         if total <= 0:
             raise UserError("all force patterns are identical; there is no variance to explain")

@@ -110,7 +110,7 @@ def _handover_frames(trials) -> Callable[[int], tuple] | None:
             from drake_prosthesis.datasets.objects import get_object
 
             try:
-                obj = get_object(tr.object_name)
+                obj = get_object(_object_model_name(tr.object_name))
                 template = HANDOVER_TYPES[tr.grasp_type]
             except (KeyError, ValueError):  # no model of this object or type: leave it out
                 cache[i] = None
@@ -123,6 +123,16 @@ def _handover_frames(trials) -> Callable[[int], tuple] | None:
         return cache[i]
 
     return frames
+
+
+def _object_model_name(label: str) -> str:
+    """The object-model name behind a handover object label (e.g. 'pitcher' -> its handle)."""
+    try:
+        from drake_prosthesis.datasets.handover_study import HANDOVER_OBJECT_LABEL
+    except ImportError:
+        return label
+    inverse = {v: k for k, v in HANDOVER_OBJECT_LABEL.items()}
+    return inverse.get(label, label)
 
 
 def load_study(data_path: str | None, seed: int) -> ForceStudy:
@@ -227,6 +237,8 @@ def run_force_pipeline(
     metrics_path = out / "metrics.json"
 
     # 1. analysis ----------------------------------------------------------------------------
+    timing: dict[str, float] = {}
+    t_stage = time.perf_counter()
     log("[1/4] contact patterns, correlations, static force synergies")
     static = stable_grasp_forces(study.forces)
     eval_types = _evaluation_types(labels)
@@ -275,6 +287,7 @@ def run_force_pipeline(
         fp.plot_mean_synergies({g: mean_syn[g] for g in eval_types}, fig_dir / "mean_synergies.png")
 
     # 2. temporal -----------------------------------------------------------------------------
+    timing["analysis"], t_stage = time.perf_counter() - t_stage, time.perf_counter()
     log("[2/4] temporal force synergies (PCA on all samples + GMR per grasp type)")
     x = relative_time_sequences(study.forces, study.times, n_time)
     temporal = TemporalForceSynergies(n_synergies=pca.n_synergies_, n_time=n_time, seed=seed)
@@ -284,6 +297,7 @@ def run_force_pipeline(
         fp.plot_gmr(temporal, eval_types, fig_dir / "temporal_gmr.png")
 
     # 3. dynamic ------------------------------------------------------------------------------
+    timing["temporal"], t_stage = time.perf_counter() - t_stage, time.perf_counter()
     log(f"[3/4] dynamic force synergies (LSTM autoencoder, {epochs} + {epochs} epochs)")
     cfg = DynamicForceSynergyConfig(pretrain_epochs=epochs, train_epochs=epochs,
                                     batch_size=batch_size, seed=seed)
@@ -296,6 +310,7 @@ def run_force_pipeline(
         fp.plot_training(dynamic.history_, fig_dir / "dynamic_training.png")
 
     # 4. evaluation ---------------------------------------------------------------------------
+    timing["dynamic"], t_stage = time.perf_counter() - t_stage, time.perf_counter()
     log("[4/4] evaluation")
     max_force = float(x.max())
     orig, rec_static = temporal.reproduce(x)
@@ -350,7 +365,10 @@ def run_force_pipeline(
             }
             if figures:
                 fp.plot_epsilon(eps, fig_dir / "epsilon.png")
+    timing["evaluation"] = time.perf_counter() - t_stage
+    metrics["timing_s"] = timing
     _write_json(metrics_path, metrics)
+    log("stage times: " + ", ".join(f"{k} {v:.0f} s" for k, v in timing.items()))
     log(f"wrote {metrics_path}")
     return metrics
 

@@ -101,7 +101,7 @@ class TemporalForceSynergies:
             n_comp = max(1, min(self.n_components, data.shape[0] // (k + 2)))
             gm = GaussianMixture(
                 n_components=n_comp, covariance_type="full", init_params="kmeans",
-                reg_covar=self.reg_covar, random_state=self.seed, max_iter=200,
+                reg_covar=self.reg_covar, random_state=self.seed, max_iter=100,
             ).fit(data)
             self.gmm_params_[g] = (gm.weights_, gm.means_, gm.covariances_)
             e, v = self._regress(g, self.time_grid_)
