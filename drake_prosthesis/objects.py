@@ -223,7 +223,7 @@ def make_object_sdf(spec: ObjectSpec) -> str:
     com = M.get_com()
     I = M.CalcRotationalInertia().ShiftToCenterOfMass(M.get_mass(), com).CopyToFullMatrix3()
     mat = f"""          <drake:rigid_hydroelastic/>
-          <drake:mesh_resolution_hint>0.005</drake:mesh_resolution_hint>
+          <drake:mesh_resolution_hint>0.01</drake:mesh_resolution_hint>
           <drake:point_contact_stiffness>{OBJECT_POINT_STIFFNESS:.6g}</drake:point_contact_stiffness>
           <drake:hunt_crossley_dissipation>3.0</drake:hunt_crossley_dissipation>
           <drake:mu_static>{OBJECT_STATIC_FRICTION}</drake:mu_static>

@@ -71,9 +71,9 @@ def build_scripted_diagram(scenario: Scenario, meshcat=None, controller: str = "
     hs.set_name("scripted_hand_command")
     b.Connect(hs.get_output_port(), s.GetInputPort("hand_command"))
     if controller == "python":
-        eff = b.AddSystem(ConstantVectorSource([scenario.hand.effort_limit]))
-        for name in MOTOR_NAMES[:2]:
-            b.Connect(eff.get_output_port(), s.GetInputPort(f"{name}_effort_limit"))
+        e = scenario.hand.effort_limit
+        eff = b.AddSystem(ConstantVectorSource([e, e, 1.0]))
+        b.Connect(eff.get_output_port(), s.GetInputPort("motor_effort_limit"))
     period = 1.0 / scenario.outputs.log_rate
     loggers = {
         "state": LogVectorOutput(s.GetOutputPort("plant_state"), b, period),
@@ -137,9 +137,9 @@ def _relative_poses(station: Station, states: np.ndarray):
 
 
 def run_scenario(scenario: Scenario, meshcat=None, record: Path | None = None,
-                 progress: bool = True, controller: str = "python") -> RunResult:
+                 progress: bool = True, controller: str = "python", monitors: bool = True) -> RunResult:
     """Simulate ``scenario`` and return its report (see README for the fields) and logs."""
-    sd = build_scripted_diagram(scenario, meshcat=meshcat, controller=controller)
+    sd = build_scripted_diagram(scenario, meshcat=meshcat, controller=controller, monitors=monitors)
     sim = Simulator(sd.diagram)
     ctx = sim.get_mutable_context()
     set_initial_state(sd, scenario, ctx)

@@ -6,9 +6,9 @@
 
     forearm_desired_state (12) --> [ MultibodyPlant + SceneGraph ]  --> plant_state, body_poses,
     hand_command (3: thumb closure, finger closure, wrist angle rad)    contact_results,
-    {thumb,fingers,wrist}_effort_limit (1 each, optional)               motor_state (6), query_object
+    motor_effort_limit (3, optional, fraction of stall current)         motor_state (6), query_object
         |                                                               motor_torque (3)
-        +--> CascadedMotorController x3 --> Transmission (C++) --> hand actuation
+        +--> CascadedMotorController (3 motors) --> Transmission (C++) --> hand actuation
 
 :func:`build_scripted_diagram` adds the scripted forearm and hand command of a scenario, the
 grasp-quality / contact-force monitor and the loggers, for ``drake-prosthesis simulate``.
@@ -171,32 +171,35 @@ def build_station(scenario: Scenario, meshcat: Meshcat | None = None,
     )
     to_rel.set_name("hand_command_to_relative")
     builder.ExportInput(to_rel.get_input_port(), "hand_command")
-    cmd_demux = builder.AddSystem(Demultiplexer(3))
-    builder.Connect(to_rel.get_output_port(), cmd_demux.get_input_port())
-    pos_demux = builder.AddSystem(Demultiplexer(6))
-    builder.Connect(sensor.get_output_port(), pos_demux.get_input_port())
-    torque_mux = builder.AddSystem(Multiplexer(3))
-    builder.Connect(torque_mux.get_output_port(), act.get_input_port())
-    builder.ExportOutput(torque_mux.get_output_port(), "motor_torque")
-
+    state_demux = builder.AddSystem(Demultiplexer([3, 3]))
+    state_demux.set_name("motor_state_split")
+    builder.Connect(sensor.get_output_port(), state_demux.get_input_port())
+    motors = [h["motors"][name] for name in MOTOR_NAMES]
     controllers = {}
-    for m, name in enumerate(MOTOR_NAMES):
-        motor = h["motors"][name]
-        if controller == "python":
-            c = builder.AddSystem(CascadedMotorController(motor, period=scenario.step))
-            c.set_name(f"{name}_controller")
-            builder.Connect(cmd_demux.get_output_port(m), c.command_port)
-            builder.Connect(pos_demux.get_output_port(m), c.position_port)
-            builder.Connect(pos_demux.get_output_port(3 + m), c.velocity_port)
-            builder.ExportInput(c.effort_limit_port, f"{name}_effort_limit")
-            builder.Connect(c.GetOutputPort("torque"), torque_mux.get_input_port(m))
-            controllers[name] = c
-        elif controller == "cpp":
+    if controller == "python":
+        c = builder.AddSystem(CascadedMotorController(motors, period=scenario.step))
+        c.set_name("motor_controller")
+        builder.Connect(to_rel.get_output_port(), c.command_port)
+        builder.Connect(state_demux.get_output_port(0), c.position_port)
+        builder.Connect(state_demux.get_output_port(1), c.velocity_port)
+        builder.ExportInput(c.effort_limit_port, "motor_effort_limit")
+        builder.Connect(c.GetOutputPort("torque"), act.get_input_port())
+        builder.ExportOutput(c.GetOutputPort("torque"), "motor_torque")
+        controllers["motors"] = c
+    elif controller == "cpp":
+        cmd_demux = builder.AddSystem(Demultiplexer(3))
+        builder.Connect(to_rel.get_output_port(), cmd_demux.get_input_port())
+        pos_demux = builder.AddSystem(Demultiplexer(6))
+        builder.Connect(sensor.get_output_port(), pos_demux.get_input_port())
+        torque_mux = builder.AddSystem(Multiplexer(3))
+        for m, motor in enumerate(motors):
             out = _add_cpp_controller(builder, motor, cmd_demux.get_output_port(m),
                                       pos_demux.get_output_port(m), pos_demux.get_output_port(3 + m))
             builder.Connect(out, torque_mux.get_input_port(m))
-        else:
-            raise ValueError(f"controller must be 'python' or 'cpp', got {controller!r}")
+        builder.Connect(torque_mux.get_output_port(), act.get_input_port())
+        builder.ExportOutput(torque_mux.get_output_port(), "motor_torque")
+    else:
+        raise ValueError(f"controller must be 'python' or 'cpp', got {controller!r}")
 
     builder.ExportInput(plant.get_desired_state_input_port(h["mount"]), "forearm_desired_state")
     builder.ExportOutput(plant.get_state_output_port(), "plant_state")

@@ -52,7 +52,7 @@ def test_position_loop_gain_and_integral_action():
     vcmd1 = ctrl.GetOutputPort("velocity_command").Eval(ctx)[0]
     assert vcmd1 == pytest.approx(0.5 * 3.6, rel=1e-6)
     ctx = _step(ctrl, 0.5, target - err_turns, 0.0, n=999, context=ctx)
-    integral = ctx.get_discrete_state(0).GetAtIndex(0)
+    integral = ctrl.integral(ctx)[0]
     assert integral == pytest.approx(1000 * 3.6 * 0.001, rel=1e-6)  # deg s after 1000 periods
     vcmd = ctrl.GetOutputPort("velocity_command").Eval(ctx)[0]
     assert vcmd > vcmd1  # the integral term adds to the command
@@ -62,7 +62,7 @@ def test_anti_windup_freezes_integrator_when_saturated():
     motor = finger_motor()
     ctrl = CascadedMotorController(motor, period=0.001)
     ctx = _step(ctrl, 1.0, 0.0, 0.0, n=500)  # a blocked finger: huge error for 0.5 s
-    assert ctx.get_discrete_state(0).GetAtIndex(0) == 0.0
+    assert ctrl.integral(ctx)[0] == 0.0
 
 
 def test_nan_command_holds_last_target_and_effort_limit_scales_current():
@@ -70,7 +70,7 @@ def test_nan_command_holds_last_target_and_effort_limit_scales_current():
     ctrl = CascadedMotorController(motor, period=0.001)
     ctx = _step(ctrl, 0.4, 0.0, 0.0)
     ctx = _step(ctrl, float("nan"), 0.0, 0.0, context=ctx)
-    assert ctx.get_discrete_state(0).GetAtIndex(4) == pytest.approx(0.4 * motor.travel_turns)
+    assert ctrl.target(ctx)[0] == pytest.approx(0.4 * motor.travel_turns)
     ctx = _step(ctrl, 1.0, 0.0, 0.0, effort=0.25)
     assert ctrl.GetOutputPort("current").Eval(ctx)[0] == pytest.approx(0.25 * motor.current_limit)
 

@@ -158,7 +158,7 @@ class ContactMaterial:
     hunt_crossley_dissipation: float = 5.0
     point_stiffness: float = 3.0e4
     """N/m, point-contact stiffness of a pad."""
-    resolution_hint: float = 0.004
+    resolution_hint: float = 0.008
 
 
 # ---------------------------------------------------------------------------------------

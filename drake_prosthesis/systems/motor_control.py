@@ -113,82 +113,109 @@ def wrist_motor(torque_constant: float = 20.0) -> MotorParams:
 
 
 class CascadedMotorController(LeafSystem):
-    """Cascaded PI-position / P-velocity controller of one motor (thesis 5.2).
+    """Cascaded PI-position / P-velocity controllers of one or more motors (thesis 5.2).
+
+    ``CascadedMotorController(finger_motor())`` controls one motor; passing a list controls
+    several independent motors in one system (the station uses one system for its three motors:
+    a Python system costs ~30 us per update whatever its size, so one is 3x cheaper than three).
+    ``n`` below is the number of motors.
 
     Input ports
     -----------
-    command : (1,) relative closure in [0, 1] (0 fully open, 1 fully closed). Values outside
+    command : (n,) relative closure in [0, 1] (0 fully open, 1 fully closed). Values outside
         are clipped; a NaN command keeps the last valid target (the hand holds its posture).
-    position : (1,) motor position, turns from fully open.
-    velocity : (1,) motor velocity, turns/s.
-    effort_limit : (1,) optional, fraction in [0, 1] of the current limit (grasp force by
-        fragility); unconnected means 1.
+    position : (n,) motor positions, turns from fully open.
+    velocity : (n,) motor velocities, turns/s.
+    effort_limit : (n,) optional, fraction in [0, 1] of each current limit (grasp force by
+        fragility); unconnected means 1. NaN means 1.
 
     Output ports
     ------------
-    torque : (1,) drive output torque, N m (a state output: computed at the last update).
-    current : (1,) motor current, mA.
-    velocity_command : (1,) output of the position loop, turns/s.
+    torque : (n,) drive output torques, N m (computed at the last update and held).
+    current : (n,) motor currents, mA.
+    velocity_command : (n,) outputs of the position loops, turns/s.
 
-    The controller is discrete with period ``period`` (s); its outputs are held between updates.
-    Anti-windup: the integrator is frozen while the velocity command is saturated or the
-    current is at its limit in the direction of the error.
+    The controller is discrete with period ``period`` (s). Anti-windup: an integrator is frozen
+    while its velocity command is saturated or its current is at the limit in the direction of
+    the error.
     """
 
-    def __init__(self, params: MotorParams, period: float = 0.001):
+    def __init__(self, params, period: float = 0.001):
         super().__init__()
-        params.validate()
+        motors = [params] if isinstance(params, MotorParams) else list(params)
+        if not motors:
+            raise ValueError("CascadedMotorController needs at least one MotorParams")
+        for m in motors:
+            m.validate()
         if not period > 0:
             raise ValueError(f"period must be positive, got {period}")
-        self.params = params
+        self.motors = motors
+        self.params = motors[0] if len(motors) == 1 else motors
         self.period = period
-        self.command_port = self.DeclareVectorInputPort("command", 1)
-        self.position_port = self.DeclareVectorInputPort("position", 1)
-        self.velocity_port = self.DeclareVectorInputPort("velocity", 1)
-        self.effort_limit_port = self.DeclareVectorInputPort("effort_limit", 1)
-        # state: [integral (deg s), torque (N m), current (mA), v_cmd (turns/s), target (turns)]
-        self._state = self.DeclareDiscreteState(5)
+        n = self.n = len(motors)
+        self.command_port = self.DeclareVectorInputPort("command", n)
+        self.position_port = self.DeclareVectorInputPort("position", n)
+        self.velocity_port = self.DeclareVectorInputPort("velocity", n)
+        self.effort_limit_port = self.DeclareVectorInputPort("effort_limit", n)
+        # state: torque (n, N m) alone, so the hot output is a state output port; then
+        # [integral (deg s), current (mA), v_cmd (turns/s), target (turns)] x n.
+        self._torque = self.DeclareDiscreteState(n)
+        self._memory = self.DeclareDiscreteState(4 * n)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareStateOutputPort("state", self._state)
-        self.DeclareVectorOutputPort("torque", 1, self._calc_torque, prerequisites_of_calc={self.xd_ticket()})
-        self.DeclareVectorOutputPort("current", 1, self._calc_current, prerequisites_of_calc={self.xd_ticket()})
-        self.DeclareVectorOutputPort(
-            "velocity_command", 1, self._calc_vcmd, prerequisites_of_calc={self.xd_ticket()}
-        )
+        self.DeclareStateOutputPort("torque", self._torque)
+        self.DeclareVectorOutputPort("current", n, lambda c, o: self._copy(c, o, 1),
+                                     prerequisites_of_calc={self.xd_ticket()})
+        self.DeclareVectorOutputPort("velocity_command", n, lambda c, o: self._copy(c, o, 2),
+                                     prerequisites_of_calc={self.xd_ticket()})
+        self._k = [(m.travel_turns, m.position_kp, m.position_ki, m.velocity_limit, m.velocity_kp,
+                    m.current_limit, m.integral_limit, m.torque_constant * 1e-3) for m in motors]
 
     def _update(self, context, discrete_state):
-        p = self.params
-        x = context.get_discrete_state(self._state).get_value()
-        integral, _, _, _, target = x
-        c = self.command_port.Eval(context)[0]
-        if math.isfinite(c):
-            target = min(max(c, 0.0), 1.0) * p.travel_turns
-        pos = self.position_port.Eval(context)[0]
-        vel = self.velocity_port.Eval(context)[0]
-        if self.effort_limit_port.HasValue(context):
-            frac = self.effort_limit_port.Eval(context)[0]
-            frac = min(max(frac, 0.0), 1.0) if math.isfinite(frac) else 1.0
-        else:
+        cmd = self.command_port.Eval(context)
+        pos = self.position_port.Eval(context)
+        vel = self.velocity_port.Eval(context)
+        eff = self.effort_limit_port.Eval(context) if self.effort_limit_port.HasValue(context) else None
+        n = self.n
+        memory = context.get_discrete_state(self._memory).value()
+        integral = memory[:n]
+        target = memory[3 * n:]
+        out_i, out_tau, out_cur, out_v, out_t = [], [], [], [], []
+        dt = self.period
+        for k, (travel, kp, ki, vmax, kv, imax, ilim, kt) in enumerate(self._k):
+            c = cmd[k]
+            tgt = target[k]
+            if c == c:  # not NaN
+                tgt = (0.0 if c < 0.0 else 1.0 if c > 1.0 else c) * travel
             frac = 1.0
-        error_deg = 360.0 * (target - pos)
-        v_raw = p.position_kp * error_deg + p.position_ki * integral
-        v_cmd = min(max(v_raw, -p.velocity_limit), p.velocity_limit)
-        i_limit = p.current_limit * frac
-        current = p.velocity_kp * (v_cmd - vel)
-        current = min(max(current, -i_limit), i_limit)
-        saturated = (v_cmd != v_raw) or (abs(current) >= i_limit and current * error_deg > 0)
-        if not saturated:
-            integral = min(max(integral + error_deg * self.period, -p.integral_limit), p.integral_limit)
-        torque = p.torque_constant * current * 1e-3
-        discrete_state.get_mutable_vector(self._state).SetFromVector(
-            [integral, torque, current, v_cmd, target]
-        )
+            if eff is not None:
+                f = eff[k]
+                if f == f:
+                    frac = 0.0 if f < 0.0 else 1.0 if f > 1.0 else f
+            integ = integral[k]
+            error_deg = 360.0 * (tgt - pos[k])
+            v_raw = kp * error_deg + ki * integ
+            v_cmd = -vmax if v_raw < -vmax else vmax if v_raw > vmax else v_raw
+            i_limit = imax * frac
+            current = kv * (v_cmd - vel[k])
+            current = -i_limit if current < -i_limit else i_limit if current > i_limit else current
+            if v_cmd == v_raw and not (abs(current) >= i_limit and current * error_deg > 0):
+                integ = min(max(integ + error_deg * dt, -ilim), ilim)
+            out_i.append(integ)
+            out_tau.append(kt * current)
+            out_cur.append(current)
+            out_v.append(v_cmd)
+            out_t.append(tgt)
+        discrete_state.set_value(self._torque, out_tau)
+        discrete_state.set_value(self._memory, out_i + out_cur + out_v + out_t)
 
-    def _calc_torque(self, context, output):
-        output.SetAtIndex(0, context.get_discrete_state(self._state).GetAtIndex(1))
+    def _copy(self, context, output, block):
+        n = self.n
+        output.SetFromVector(context.get_discrete_state(self._memory).value()[block * n:(block + 1) * n])
 
-    def _calc_current(self, context, output):
-        output.SetAtIndex(0, context.get_discrete_state(self._state).GetAtIndex(2))
+    def integral(self, context):
+        """Integrated position errors (n,), deg s."""
+        return context.get_discrete_state(self._memory).value()[: self.n].copy()
 
-    def _calc_vcmd(self, context, output):
-        output.SetAtIndex(0, context.get_discrete_state(self._state).GetAtIndex(3))
+    def target(self, context):
+        """Current position targets (n,), turns."""
+        return context.get_discrete_state(self._memory).value()[3 * self.n:].copy()

@@ -1,0 +1,56 @@
+"""Real-time factor of the default scenario, and the cost of our Python systems.
+
+For each contact mode it runs the default scenario (diagrams/default.yaml) three ways in one
+process, so the ratios compare like with like on the same machine state:
+
+* ``python``: the diagram of ``drake-prosthesis simulate`` (3 Python CascadedMotorControllers,
+  the Python GraspQuality and ContactForceMonitor at 10 Hz);
+* ``python, no monitors``: Python motor controllers only;
+* ``cpp``: the same plant driven only by Drake C++ primitives (P position loop, velocity cap,
+  P velocity loop, current limit), no Python system in the loop.
+
+Usage: .venv/bin/python benchmarks/bench_sim.py [--modes fast fidelity] [--repeats 2]
+Pin to one core for the "one core" figure: taskset -c 0 .venv/bin/python benchmarks/bench_sim.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from drake_prosthesis.scenario import default_scenario_path, load_scenario
+from drake_prosthesis.simulate import run_scenario
+
+
+def rtf(mode: str, controller: str, monitors: bool, repeats: int) -> tuple[float, int]:
+    s = load_scenario(default_scenario_path())
+    s.contact_mode = mode
+    best = 0.0
+    score = -1
+    for _ in range(repeats):
+        r = run_scenario(s, progress=False, controller=controller, monitors=monitors).report
+        best = max(best, r["real_time_factor"])
+        score = r["score"]
+    return best, score
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--modes", nargs="+", default=["fast", "fidelity"])
+    ap.add_argument("--repeats", type=int, default=2, help="runs per variant; the best is kept")
+    args = ap.parse_args()
+    print(f"{'mode':9s} {'variant':22s} {'RTF':>7s} {'score':>5s}")
+    for mode in args.modes:
+        reps = args.repeats if mode == "fast" else 1
+        results = {}
+        for name, controller, monitors in (("python", "python", True),
+                                           ("python, no monitors", "python", False),
+                                           ("cpp", "cpp", False)):
+            results[name] = rtf(mode, controller, monitors, reps)
+            print(f"{mode:9s} {name:22s} {results[name][0]:7.2f} {results[name][1]:5d}", flush=True)
+        print(f"{mode:9s} ratio cpp/python (full diagram) = {results['cpp'][0] / results['python'][0]:.2f}; "
+              f"cpp/python (controllers only) = {results['cpp'][0] / results['python, no monitors'][0]:.2f}")
+
+
+if __name__ == "__main__":
+    main()
