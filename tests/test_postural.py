@@ -142,3 +142,17 @@ def test_synergies_import_without_drake_or_torch():
             "print('pydrake' in sys.modules, 'torch' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]
+
+
+def test_shipped_default_model_generates_prosthesis_grasps():
+    from drake_prosthesis.synergies.postural import load_default_model
+    from drake_prosthesis.synergies.prosthesis_mapping import posture_to_motor_targets
+
+    model = load_default_model()
+    assert model.metadata_["trained_on"] == "synthetic data"
+    assert model.n_synergies == 3 and model.use_size
+    small = [posture_to_motor_targets(model.generate("cylindrical", 0.02, rng=i)[0])[1]
+             for i in range(5)]
+    large = [posture_to_motor_targets(model.generate("cylindrical", 0.10, rng=i)[0])[1]
+             for i in range(5)]
+    assert np.mean(small) > np.mean(large)  # fingers close further on thinner objects
