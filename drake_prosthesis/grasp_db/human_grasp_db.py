@@ -179,6 +179,10 @@ class Segmentation:
     """Time of the peak wrist (rule "wrist") or hand-closing (rule "hand") velocity, s."""
 
 
+#: "v <= 0" of Alg. 2 up to rounding: a velocity below 1e-6 of the peak counts as stopped.
+_STOP_TOLERANCE = 1e-6
+
+
 def pregrasp_segmentation(times: np.ndarray, v_fingers: np.ndarray, v_thumb: np.ndarray,
                           v_wrist: np.ndarray, v_thresh: float,
                           fraction: float = PREGRASP_FRACTION) -> Segmentation:
@@ -203,12 +207,14 @@ def pregrasp_segmentation(times: np.ndarray, v_fingers: np.ndarray, v_thumb: np.
     vw = np.asarray(v_wrist, float)
     if np.max(vw) > v_thresh:  # lines 1-3
         k_max = int(np.argmax(vw))
-        after = np.nonzero((np.arange(len(t)) > k_max) & (vw <= 0.0))[0]
+        tol = _STOP_TOLERANCE * abs(vw[k_max])
+        after = np.nonzero((np.arange(len(t)) > k_max) & (vw <= tol))[0]
         t_seg = float(t[after[0]]) if after.size else float(t[-1])
         return Segmentation(t_seg, "wrist", float(t[k_max]))
     v_hand = 0.5 * (np.asarray(v_fingers, float) + np.asarray(v_thumb, float))  # line 5
     k_max = int(np.argmax(v_hand))  # line 6
-    before = np.nonzero((np.arange(len(t)) < k_max) & (v_hand <= 0.0))[0]  # line 7
+    tol = _STOP_TOLERANCE * abs(v_hand[k_max])
+    before = np.nonzero((np.arange(len(t)) < k_max) & (v_hand <= tol))[0]  # line 7
     t_v0 = float(t[before[-1]]) if before.size else float(t[0])
     t_max_h = float(t[k_max])
     return Segmentation(t_v0 + fraction * (t_max_h - t_v0), "hand", t_max_h)  # line 8
