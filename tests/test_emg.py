@@ -191,3 +191,21 @@ def test_envelope_offline_tracks_activation():
     env = envelope_offline(src.generate(act))
     assert env[1800, 1] == pytest.approx(0.8 * 0.4e-3, rel=0.2)
     assert env[2900, 1] < 0.05 * env[1800, 1]
+
+
+def test_streaming_envelope_equals_offline_envelope():
+    """The decoder's frame filters give the same envelope as filtering the whole recording."""
+    p = EmgSourceParams(seed=9)
+    src = EmgSource(p)
+    dec = EmgDecoder(EmgDecoderParams())
+    ctx_s, ctx_d = src.CreateDefaultContext(), dec.CreateDefaultContext()
+    act = np.zeros((2000, 2))
+    act[500:1500, 0] = 0.5
+    emg_signal = src.generate(act)
+    env = []
+    for k in range(0, 2000, p.frame_samples):
+        dec.GetInputPort("emg_frame").FixValue(ctx_d, emg_signal[k:k + p.frame_samples].ravel())
+        ctx_d.SetDiscreteState(dec.EvalUniquePeriodicDiscreteUpdate(ctx_d).get_vector(0).get_value())
+        env.append(dec.GetOutputPort("envelope").Eval(ctx_d).copy())
+    offline = envelope_offline(emg_signal)[p.frame_samples - 1::p.frame_samples]
+    np.testing.assert_allclose(np.array(env), offline, rtol=1e-9, atol=1e-12)

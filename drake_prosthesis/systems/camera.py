@@ -111,17 +111,19 @@ class PalmCamera(LeafSystem):
 
 
 def add_palm_camera(builder: DiagramBuilder, plant, scene_graph, frame: Frame,
-                    params: PalmCameraParams | None = None, name: str = "palm_camera") -> PalmCamera:
+                    params: PalmCameraParams | None = None, name: str = "palm_camera",
+                    query_port=None) -> PalmCamera:
     """Add an ``RgbdSensor`` at ``frame`` (the palm's ``"palm_camera"``) and a :class:`PalmCamera`.
 
-    The ``capture_request`` input is left for the caller.
+    The ``capture_request`` input is left for the caller. ``query_port``: as in
+    :func:`~drake_prosthesis.systems.distance.add_distance_sensor`.
     """
     p = params or PalmCameraParams()
     ensure_renderer(scene_graph, p.renderer_name)
     color, depth = p.cameras()
     frame_id = plant.GetBodyFrameIdOrThrow(frame.body().index())
     rgbd = builder.AddNamedSystem(name + "_rgbd", RgbdSensor(frame_id, frame.GetFixedPoseInBodyFrame(), color, depth))
-    builder.Connect(scene_graph.get_query_output_port(), rgbd.query_object_input_port())
+    builder.Connect(query_port or scene_graph.get_query_output_port(), rgbd.query_object_input_port())
     cam = builder.AddNamedSystem(name, PalmCamera(p))
     builder.Connect(rgbd.color_image_output_port(), cam.GetInputPort("color_image"))
     builder.Connect(rgbd.label_image_output_port(), cam.GetInputPort("label_image"))

@@ -21,7 +21,7 @@ from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import Context, DiagramBuilder, DiscreteValues, LeafSystem
 from pydrake.systems.sensors import CameraInfo, ImageDepth32F, RgbdSensor
 
-from drake_prosthesis.systems.sensor_noise import CounterNoise
+from drake_prosthesis.systems.sensor_signal import CounterNoise
 
 #: ``status`` output codes.
 STATUS_OK, STATUS_OUT_OF_RANGE, STATUS_DROPOUT = 0, 1, 2
@@ -36,7 +36,8 @@ class DistanceSensorParams:
     Attributes
     ----------
     rate_hz : float
-        Measurement rate, Hz (small ToF modules run 10-50 Hz).
+        Measurement rate, Hz (small ToF modules run 10-50 Hz; 30 Hz is a 33 ms timing budget).
+        Each measurement is one VTK render (about 1-4 ms of wall time here).
     min_range_m, max_range_m : float
         Readings outside [min, max] are out of range.
     noise_std_m : float
@@ -56,7 +57,7 @@ class DistanceSensorParams:
         SceneGraph renderer to use; :func:`add_distance_sensor` adds a VTK one if missing.
     """
 
-    rate_hz: float = 50.0
+    rate_hz: float = 30.0
     min_range_m: float = 0.01
     max_range_m: float = 1.2
     noise_std_m: float = 0.002
@@ -154,16 +155,18 @@ def ensure_renderer(scene_graph, name: str = DEFAULT_RENDERER) -> None:
 
 def add_distance_sensor(builder: DiagramBuilder, plant, scene_graph, frame: Frame,
                         params: DistanceSensorParams | None = None,
-                        name: str = "distance_sensor") -> DistanceSensor:
+                        name: str = "distance_sensor", query_port=None) -> DistanceSensor:
     """Add the depth ray on ``frame`` (its +z is the ray, e.g. the palm's ``"tof_sensor"``).
 
-    Adds a VTK renderer to ``scene_graph`` if it has none of ``params.renderer_name``.
+    Adds a VTK renderer to ``scene_graph`` if it has none of ``params.renderer_name`` (before
+    the first context is made). ``query_port``: the scene graph's query output as seen from
+    ``builder`` (e.g. the station's exported ``query_object``); default the scene graph's own.
     """
     p = params or DistanceSensorParams()
     ensure_renderer(scene_graph, p.renderer_name)
     frame_id = plant.GetBodyFrameIdOrThrow(frame.body().index())
     rgbd = builder.AddNamedSystem(name + "_depth", RgbdSensor(frame_id, frame.GetFixedPoseInBodyFrame(), p.camera()))
-    builder.Connect(scene_graph.get_query_output_port(), rgbd.query_object_input_port())
+    builder.Connect(query_port or scene_graph.get_query_output_port(), rgbd.query_object_input_port())
     sensor = builder.AddNamedSystem(name, DistanceSensor(p))
     builder.Connect(rgbd.depth_image_32F_output_port(), sensor.GetInputPort("depth_image"))
     return sensor

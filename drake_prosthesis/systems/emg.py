@@ -27,6 +27,8 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 from scipy import signal, special
 
+from drake_prosthesis.systems.sensor_signal import FrameFilter
+
 FLEXOR, EXTENSOR = 0, 1
 CHANNELS = ("flexor", "extensor")
 
@@ -430,39 +432,51 @@ class _EnvelopeFilter:
 
     def __init__(self, p: EmgDecoderParams):
         fs = p.sample_rate_hz
+        n = int(p.frame_samples)
         self.sos_bp = signal.butter(2, p.band_hz, btype="bandpass", fs=fs, output="sos")
         self.sos_lp = signal.butter(2, p.envelope_cutoff_hz, fs=fs, output="sos")
+        self.bp = FrameFilter(self.sos_bp, n, 2)
+        self.lp = FrameFilter(self.sos_lp, n, 2)
         self.rms = p.envelope == "rms"
         self.win = max(1, int(round(p.rms_window_s * fs)))
-        self.n_bp = self.sos_bp.shape[0] * 2 * 2
-        self.n_env = self.win * 2 + 2 if self.rms else self.sos_lp.shape[0] * 2 * 2
+        self.n_bp = self.bp.size
+        self.n_env = self.win * 2 + 2 if self.rms else self.lp.size
         self.size = self.n_bp + self.n_env
 
     def initial(self) -> np.ndarray:
         return np.zeros(self.size)
 
     def run(self, x: np.ndarray, z: np.ndarray):
-        """Filter x (T, 2); return band-passed |x| (T, 2), envelope (T, 2), new state."""
-        zi_bp = z[:self.n_bp].reshape(self.sos_bp.shape[0], 2, 2)
-        y, zi_bp = signal.sosfilt(self.sos_bp, x, axis=0, zi=zi_bp)
+        """Filter a frame x (N, 2); return band-passed |x| (N, 2), envelope (N, 2), new state."""
+        y, z_bp = self.bp.run(x, z[:self.n_bp])
         r = np.abs(y)
         if self.rms:
-            # State: the last `win` squared samples (ring as a plain FIFO) and their running sum.
+            # State: the last `win` squared samples (a FIFO) and their sum.
             buf = z[self.n_bp:self.n_bp + 2 * self.win].reshape(self.win, 2)
             sq = np.vstack([buf, r * r])
-            c = np.cumsum(sq, axis=0)
-            c0 = np.vstack([np.zeros((1, 2)), c])
+            c0 = np.vstack([np.zeros((1, 2)), np.cumsum(sq, axis=0)])
             T = len(r)
             sums = c0[self.win + 1:self.win + 1 + T] - c0[1:1 + T]
             env = np.sqrt(np.maximum(sums, 0.0) / self.win)
             z_env = np.concatenate([sq[-self.win:].ravel(), sums[-1]])
         else:
-            zi_lp = z[self.n_bp:].reshape(self.sos_lp.shape[0], 2, 2)
-            env, zi_lp = signal.sosfilt(self.sos_lp, r, axis=0, zi=zi_lp)
-            # The mean of |band-passed Gaussian noise| is sqrt(2/pi) of its RMS: report RMS-equivalent.
-            env = env * np.sqrt(np.pi / 2)
-            z_env = zi_lp.ravel()
-        return r, env, np.concatenate([zi_bp.ravel(), z_env])
+            env, z_env = self.lp.run(r, z[self.n_bp:])
+            env = env * _RECTIFIED_TO_RMS
+        return r, env, np.concatenate([z_bp, z_env])
+
+    def offline(self, x: np.ndarray) -> np.ndarray:
+        """Envelope of a whole recording (T, 2) from rest (same result as streaming from rest)."""
+        r = np.abs(signal.sosfilt(self.sos_bp, x, axis=0))
+        if self.rms:
+            c0 = np.vstack([np.zeros((1, 2)), np.cumsum(r * r, axis=0)])
+            idx = np.arange(1, len(r) + 1)
+            lo = np.maximum(idx - self.win, 0)
+            return np.sqrt(np.maximum(c0[idx] - c0[lo], 0.0) / self.win)
+        return signal.sosfilt(self.sos_lp, r, axis=0) * _RECTIFIED_TO_RMS
+
+
+# The mean of |band-passed Gaussian noise| is sqrt(2/pi) of its RMS: envelopes are reported as RMS.
+_RECTIFIED_TO_RMS = float(np.sqrt(np.pi / 2))
 
 
 def envelope_offline(emg: np.ndarray, params: EmgDecoderParams | None = None) -> np.ndarray:
@@ -480,10 +494,8 @@ def envelope_offline(emg: np.ndarray, params: EmgDecoderParams | None = None) ->
         Envelope, V (RMS-equivalent).
     """
     p = params or EmgDecoderParams()
-    f = _EnvelopeFilter(p)
     x = np.nan_to_num(np.asarray(emg, float), nan=0.0)
-    _, env, _ = f.run(x, f.initial())
-    return env
+    return _EnvelopeFilter(p).offline(x)
 
 
 def calibrate_from_recordings(rest_emg: np.ndarray, mvc_emg: Sequence[np.ndarray],
@@ -634,58 +646,73 @@ class EmgDecoder(LeafSystem):
         return calc
 
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
+        # Vectorised over the frame for the filters; scalar Python for the per-channel logic
+        # (two channels: Python floats are ~20x cheaper than 2-element numpy operations).
         S = self._sl
         x = context.get_discrete_state(self._state).value().copy()
         frame = np.asarray(self._in.Eval(context), float).reshape(self._n, 2)
         p = self.params
-        dt = self._dt
+        dt, n, eps = self._dt, self._n, 1e-9
 
         # --- faults ------------------------------------------------------------------------
         nan = ~np.isfinite(frame)
-        clean = np.where(nan, 0.0, frame)
-        sat = (np.abs(clean) >= p.saturation_v) & ~nan
-        prev = x[S["prev"]]
-        seq = np.vstack([prev, clean])
-        unchanged = (np.abs(np.diff(seq, axis=0)) < p.flat_epsilon_v) & ~nan  # NaN prev -> False
-        flat_n = x[S["flat_n"]]
+        any_nan = nan.any()
+        clean = np.where(nan, 0.0, frame) if any_nan else frame
+        sat_c = (np.abs(clean) >= p.saturation_v).any(axis=0).tolist()
+        nan_c = nan.any(axis=0).tolist() if any_nan else [False, False]
+        d = np.abs(np.diff(np.vstack([x[S["prev"]], clean]), axis=0))
+        changed = ~(d < p.flat_epsilon_v)  # NaN differences count as changes
+        if any_nan:
+            changed |= nan
+        flat_n = x[S["flat_n"]].tolist()
+        fault_t = x[S["fault_t"]].tolist()
+        old_flags = x[S["flags"]].tolist()
+        flags, faulted = [0.0, 0.0], [False, False]
         for c in range(2):
-            changed = np.flatnonzero(~unchanged[:, c])
-            flat_n[c] = flat_n[c] + self._n if changed.size == 0 else self._n - 1 - changed[-1]
-        flags = (nan.any(axis=0) * FAULT_NAN + sat.any(axis=0) * FAULT_SATURATION
-                 + (flat_n >= p.flat_samples) * FAULT_FLAT)
-        fault_t = np.where(flags > 0, self._hold, np.maximum(x[S["fault_t"]] - dt, 0.0))
-        faulted = fault_t > 0
-        held_flags = np.where(flags > 0, flags, np.where(faulted, x[S["flags"]], 0))
+            idx = np.flatnonzero(changed[:, c])
+            flat_n[c] = flat_n[c] + n if idx.size == 0 else float(n - 1 - idx[-1])
+            f = FAULT_NAN * nan_c[c] + FAULT_SATURATION * sat_c[c] + FAULT_FLAT * (flat_n[c] >= p.flat_samples)
+            fault_t[c] = self._hold if f else max(fault_t[c] - dt, 0.0)
+            faulted[c] = fault_t[c] > 0
+            flags[c] = float(f) if f else (old_flags[c] if faulted[c] else 0.0)
+        any_fault = faulted[0] or faulted[1]
 
         # --- filters -----------------------------------------------------------------------
         r, env, x[S["filt"]] = self._filt.run(clean, x[S["filt"]])
-        e = env[-1]
-        norm = np.clip((e - self._rest) / self._span, 0.0, 2.0)
-        x[S["iemg"]] += np.where(faulted, 0.0, r.sum(axis=0) / p.sample_rate_hz)
+        e = env[-1].tolist()
+        norm = [min(max((e[c] - self._rest[c]) / self._span[c], 0.0), 2.0) for c in range(2)]
+        rs = r.sum(axis=0).tolist()
+        iemg = x[S["iemg"]].tolist()
+        for c in range(2):
+            if not faulted[c]:
+                iemg[c] += rs[c] / p.sample_rate_hz
 
         # --- hysteresis + debounce ---------------------------------------------------------
-        active = x[S["active"]] > 0.5
-        on_t, off_t = x[S["on_t"]], x[S["off_t"]]
-        on_t = np.where(~active & (norm >= p.threshold_on), on_t + dt, 0.0)
-        off_t = np.where(active & (norm < p.threshold_off), off_t + dt, 0.0)
-        eps = 1e-9
-        onset = ~active & (on_t >= self._debounce - eps)
-        release = active & (off_t >= self._release - eps)
-        active = (active | onset) & ~release & ~faulted
-        on_t = np.where(onset | faulted, 0.0, on_t)
-        off_t = np.where(release | faulted, 0.0, off_t)
+        active = [v > 0.5 for v in x[S["active"]].tolist()]
+        on_t, off_t = x[S["on_t"]].tolist(), x[S["off_t"]].tolist()
+        for c in range(2):
+            if faulted[c]:
+                active[c], on_t[c], off_t[c] = False, 0.0, 0.0
+            elif not active[c]:
+                on_t[c] = on_t[c] + dt if norm[c] >= p.threshold_on else 0.0
+                if on_t[c] >= self._debounce - eps:
+                    active[c], on_t[c] = True, 0.0
+            else:
+                off_t[c] = off_t[c] + dt if norm[c] < p.threshold_off else 0.0
+                if off_t[c] >= self._release - eps:
+                    active[c], off_t[c] = False, 0.0
+        both, either = active[0] and active[1], active[0] or active[1]
 
         # --- command logic -----------------------------------------------------------------
         mode = int(x[S["mode"]][0])
         pending_t = float(x[S["pending_t"]][0])
-        counts = x[S["counts"]]
         command = NO_COMMAND
-        if faulted.any():
+        if any_fault:
             mode = _WAIT_RELEASE
         elif mode == _IDLE:
-            if active.all():
+            if both:
                 command, mode = CO_CONTRACTION, _WAIT_RELEASE
-            elif active.any():
+            elif either:
                 mode, pending_t = (_PENDING_F if active[FLEXOR] else _PENDING_E), 0.0
                 if self._window <= 0:
                     command = FLEXOR_PULSE if active[FLEXOR] else EXTENSOR_PULSE
@@ -693,7 +720,7 @@ class EmgDecoder(LeafSystem):
         elif mode in (_PENDING_F, _PENDING_E):
             c = FLEXOR if mode == _PENDING_F else EXTENSOR
             pending_t += dt
-            if active.all():
+            if both:
                 command, mode = CO_CONTRACTION, _WAIT_RELEASE
             elif pending_t >= self._window - eps or not active[c]:
                 command = FLEXOR_PULSE if c == FLEXOR else EXTENSOR_PULSE
@@ -701,13 +728,13 @@ class EmgDecoder(LeafSystem):
         elif mode in (_HELD_F, _HELD_E):
             c = FLEXOR if mode == _HELD_F else EXTENSOR
             if not active[c]:
-                mode = _IDLE if not active.any() else _WAIT_RELEASE
-        if mode == _WAIT_RELEASE and not active.any() and not faulted.any():
+                mode = _WAIT_RELEASE if either else _IDLE
+        if mode == _WAIT_RELEASE and not either and not any_fault:
             mode = _IDLE
         if command != NO_COMMAND:
-            counts[command - 1] += 1
+            x[S["counts"].start + command - 1] += 1
             x[S["last"]] = [command, context.get_time()]
-        sustained = np.zeros(2)
+        sustained = [0.0, 0.0]
         if mode == _HELD_F:
             sustained[FLEXOR] = norm[FLEXOR]
         elif mode == _HELD_E:
@@ -715,11 +742,11 @@ class EmgDecoder(LeafSystem):
 
         x[S["env"]] = e
         x[S["norm"]] = norm
-        x[S["active"]] = active
-        x[S["counts"]] = counts
+        x[S["active"]] = [float(a) for a in active]
         x[S["sustained"]] = sustained
-        x[S["fault"]] = float(faulted.any())
-        x[S["flags"]] = held_flags
+        x[S["iemg"]] = iemg
+        x[S["fault"]] = float(any_fault)
+        x[S["flags"]] = flags
         x[S["on_t"]], x[S["off_t"]], x[S["flat_n"]] = on_t, off_t, flat_n
         x[S["prev"]] = frame[-1]  # NaN stays NaN: the next sample cannot look "unchanged"
         x[S["fault_t"]] = fault_t

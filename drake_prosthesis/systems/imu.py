@@ -20,6 +20,7 @@ so that roll is the *forearm's* roll, as the approach-direction rule needs.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +31,7 @@ from pydrake.systems.primitives import LinearSystem, Multiplexer
 from pydrake.systems.sensors import Accelerometer, Gyroscope
 from scipy import signal
 
-from drake_prosthesis.systems.sensor_noise import CounterNoise
+from drake_prosthesis.systems.sensor_signal import CounterNoise, FrameFilter
 
 TOP, SIDE = 0, 1
 STANDARD_GRAVITY = 9.81
@@ -163,16 +164,23 @@ class Imu(Diagram):
 
 
 def add_imu(builder: DiagramBuilder, plant, frame: Frame, params: ImuParams | None = None,
-            name: str = "imu") -> Imu:
+            name: str = "imu", source=None) -> Imu:
     """Add an :class:`Imu` at ``frame`` (e.g. the palm's ``"imu"`` frame) and wire it to ``plant``.
 
-    Gravity is taken from the plant's gravity field.
+    Gravity is taken from the plant's gravity field. ``source``: a system in ``builder`` that
+    exports the plant's ``body_poses``, ``body_spatial_velocities`` and
+    ``body_spatial_accelerations`` ports under those names (e.g. the station diagram), when the
+    plant itself is inside it; default: the plant's own ports.
     """
     imu = builder.AddNamedSystem(name, Imu(frame.body(), frame.GetFixedPoseInBodyFrame(),
                                            plant.gravity_field().gravity_vector(), params))
-    builder.Connect(plant.get_body_poses_output_port(), imu.GetInputPort("body_poses"))
-    builder.Connect(plant.get_body_spatial_velocities_output_port(), imu.GetInputPort("body_spatial_velocities"))
-    builder.Connect(plant.get_body_spatial_accelerations_output_port(), imu.GetInputPort("body_spatial_accelerations"))
+    if source is None:
+        ports = [plant.get_body_poses_output_port(), plant.get_body_spatial_velocities_output_port(),
+                 plant.get_body_spatial_accelerations_output_port()]
+    else:
+        ports = [source.GetOutputPort(n) for n in ("body_poses", "body_spatial_velocities", "body_spatial_accelerations")]
+    for port, n in zip(ports, ("body_poses", "body_spatial_velocities", "body_spatial_accelerations")):
+        builder.Connect(port, imu.GetInputPort(n))
     return imu
 
 
@@ -249,28 +257,34 @@ class OrientationEstimator(LeafSystem):
         self.DeclareStateOutputPort("up_vector", self._up)
 
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
+        # Plain float arithmetic on 3-vectors: several times cheaper than numpy at this size.
         m = np.asarray(self._in.Eval(context), float)
-        f, w = self._R @ m[:3], self._R @ m[3:]
-        u = context.get_discrete_state(self._up).value()
-        fn = np.linalg.norm(f)
         if not np.all(np.isfinite(m)):
             return  # keep the last estimate through a bad sample
+        fx, fy, fz = (self._R @ m[:3]).tolist()
+        wx, wy, wz = (self._R @ m[3:]).tolist()
+        ux, uy, uz = context.get_discrete_state(self._up).value().tolist()
+        fn = math.sqrt(fx * fx + fy * fy + fz * fz)
         gate = max(0.0, 1.0 - abs(fn - STANDARD_GRAVITY) / (self.params.accel_gate * STANDARD_GRAVITY))
-        if not u.any():
+        if ux == 0.0 and uy == 0.0 and uz == 0.0:
             if gate < 0.5:
                 return  # wait for a reading that looks like gravity to start from
-            u = f / fn
+            ux, uy, uz = fx / fn, fy / fn, fz / fn
         else:
-            u = u - self._dt * np.cross(w, u)
+            dt = self._dt  # du/dt = -w x u
+            ux, uy, uz = (ux - dt * (wy * uz - wz * uy), uy - dt * (wz * ux - wx * uz),
+                          uz - dt * (wx * uy - wy * ux))
             a = self._alpha * gate
             if fn > 0:
-                u = (1 - a) * u + a * f / fn
-            u = u / np.linalg.norm(u)
-        roll = np.arctan2(u[1], u[2])
+                ux, uy, uz = (1 - a) * ux + a * fx / fn, (1 - a) * uy + a * fy / fn, (1 - a) * uz + a * fz / fn
+            un = math.sqrt(ux * ux + uy * uy + uz * uz)
+            ux, uy, uz = ux / un, uy / un, uz / un
+        roll = math.atan2(uy, uz)
         if self._wrist.HasValue(context):
-            roll = float(np.angle(np.exp(1j * (roll - self.params.wrist_axis_sign * self._wrist.Eval(context)[0]))))
-        pitch = np.arctan2(-u[0], np.hypot(u[1], u[2]))
-        discrete_state.set_value(self._up, u)
+            roll = roll - self.params.wrist_axis_sign * float(self._wrist.Eval(context)[0])
+            roll = math.atan2(math.sin(roll), math.cos(roll))
+        pitch = math.atan2(-ux, math.hypot(uy, uz))
+        discrete_state.set_value(self._up, [ux, uy, uz])
         discrete_state.set_value(self._rp, [roll, pitch])
 
 
@@ -340,12 +354,11 @@ class GestureDetector(LeafSystem):
         self.params = p = params or GestureDetectorParams()
         p.validate()
         self._dt = 1.0 / p.rate_hz
-        self._sos = signal.butter(2, p.shake_band_hz, btype="bandpass", fs=p.rate_hz, output="sos")
-        self._zi_unit = signal.sosfilt_zi(self._sos)  # (sections, 2) for a unit step
+        self._bp = FrameFilter(signal.butter(2, p.shake_band_hz, btype="bandpass", fs=p.rate_hz, output="sos"), 1, 6)
         self._thr = np.array([p.shake_accel_threshold] * 3 + [p.shake_gyro_threshold] * 3)
         self._imu = self.DeclareVectorInputPort("imu_measurement", 6)
         self._rp = self.DeclareVectorInputPort("roll_pitch", 2)
-        ns = self._sos.shape[0] * 2 * 6
+        ns = self._bp.size
         # State: [approach, shake_count, shaking] then [initialised, refractory_left,
         #         last_sign(6), strokes(6), last_stroke_t(6), filter state].
         self._out = self.DeclareDiscreteState(3)
@@ -378,12 +391,11 @@ class GestureDetector(LeafSystem):
             out[0] = TOP
 
         # Shake: band pass, then count alternating strokes above threshold per axis.
-        zi = mem[20:].reshape(self._sos.shape[0], 2, 6)
+        zi = mem[20:]
         if mem[0] == 0:  # start the filter in steady state on the first sample
-            zi = self._zi_unit[:, :, None] * m[None, None, :]
+            zi = self._bp.steady_state(m)
             mem[0] = 1
-        y, zi = signal.sosfilt(self._sos, m[None, :], axis=0, zi=zi)
-        mem[20:] = zi.ravel()
+        y, mem[20:] = self._bp.run(m[None, :], zi)
         y = y[0]
         sign, strokes, last_t = mem[2:8], mem[8:14], mem[14:20]
         refractory = max(0.0, mem[1] - self._dt)
