@@ -66,14 +66,14 @@ def test_preshape_pauses_at_t_seg_then_closes_and_holds_with_fragility_force():
     assert r.phase is TrajectoryPhase.PAUSED
     assert r.out("progress")[0] == pytest.approx(1.0)
     np.testing.assert_allclose(r.out("hand_command"), [0.15, 0.3, -1.0], atol=1e-9)
-    assert r.out("fingers_effort_limit")[0] == 1.0  # free motion
+    assert r.out("effort_limit")[1] == 1.0  # free motion
     r.cmd(GraspCommand.CLOSE)
     r.run(0.5)
     assert r.phase is TrajectoryPhase.CLOSING
     assert 0.45 < r.out("hand_command")[1] < 0.5  # coordinated: fingers follow the trajectory
     # closing uses the object's fragility force: tomato soup can is "normal", 20 N of 40.5 N
-    assert r.out("fingers_effort_limit")[0] == pytest.approx(20.0 / 40.5)
-    assert r.out("thumb_effort_limit")[0] == pytest.approx(20.0 / 40.5)
+    assert r.out("effort_limit")[1] == pytest.approx(20.0 / 40.5)
+    assert r.out("effort_limit")[0] == pytest.approx(20.0 / 40.5)
     r.run(0.6)
     assert r.phase is TrajectoryPhase.HOLDING
     np.testing.assert_allclose(r.out("hand_command")[:2], [1.0, 1.0])  # squeeze at capped force
@@ -81,7 +81,7 @@ def test_preshape_pauses_at_t_seg_then_closes_and_holds_with_fragility_force():
     r.run(0.02)
     assert r.phase is TrajectoryPhase.OPEN
     np.testing.assert_allclose(r.out("hand_command"), [0, 0, 0])
-    assert r.out("fingers_effort_limit")[0] == 1.0
+    assert r.out("effort_limit")[1] == 1.0
 
 
 def test_early_close_continues_from_mid_preshape_and_fragile_object_gets_less_force():
@@ -94,7 +94,7 @@ def test_early_close_continues_from_mid_preshape_and_fragile_object_gets_less_fo
     r.run(0.1)
     assert r.phase is TrajectoryPhase.CLOSING
     assert r.out("progress")[0] == pytest.approx(tau + 0.1, abs=0.011)
-    assert r.out("fingers_effort_limit")[0] == pytest.approx(10.0 / 40.5)
+    assert r.out("effort_limit")[1] == pytest.approx(10.0 / 40.5)
 
 
 def test_closing_rate_pauses_and_resumes_the_closing_sap():

@@ -32,9 +32,7 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
-
-from drake_prosthesis.systems.transmission import MOTOR_NAMES
+from pydrake.systems.framework import LeafSystem
 
 
 class GraspCommand(IntEnum):
@@ -114,8 +112,8 @@ class SynergyTrajectorySource(LeafSystem):
     Output ports
     ------------
     hand_command : (3,) [thumb closure 0..1, finger closure 0..1, wrist angle rad] -> station.
-    thumb_effort_limit, fingers_effort_limit, wrist_effort_limit : (1,) fraction of stall
-        current -> the station's inputs of the same names.
+    effort_limit : (3,) [thumb, fingers, wrist] fraction of the stall current -> the
+        station's ``motor_effort_limit``.
     phase : (1,) :class:`TrajectoryPhase` code.
     progress : (1,) trajectory time tau, s (0 .. T of the grasp).
     """
@@ -149,10 +147,7 @@ class SynergyTrajectorySource(LeafSystem):
         self._eff = self.DeclareDiscreteState(np.full(3, p.free_motion_effort))
         self.DeclarePeriodicDiscreteUpdateEvent(p.period, 0.0, self._update)
         self.DeclareStateOutputPort("hand_command", self._hand)
-        tk = {self.discrete_state_ticket(self._eff)}
-        for m, name in enumerate(MOTOR_NAMES):
-            self.DeclareVectorOutputPort(f"{name}_effort_limit", 1, self._effort_calc(m),
-                                         prerequisites_of_calc=tk)
+        self.DeclareStateOutputPort("effort_limit", self._eff)
         st = {self.discrete_state_ticket(self._status)}
         self.DeclareVectorOutputPort("phase", 1, lambda c, o: o.SetAtIndex(
             0, c.get_discrete_state(self._status).GetAtIndex(_PHASE)), prerequisites_of_calc=st)
@@ -160,11 +155,6 @@ class SynergyTrajectorySource(LeafSystem):
             0, c.get_discrete_state(self._status).GetAtIndex(_TAU)), prerequisites_of_calc=st)
 
     # -- helpers ---------------------------------------------------------------------------
-    def _effort_calc(self, m: int):
-        def calc(context, output: BasicVector):
-            output.SetAtIndex(0, context.get_discrete_state(self._eff).GetAtIndex(m))
-        return calc
-
     def _optional(self, port, context, default: float) -> float:
         if not port.HasValue(context):
             return default
