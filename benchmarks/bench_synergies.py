@@ -16,7 +16,7 @@ import torch
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--epochs", type=int, default=200)
     ap.add_argument("--kinematic-subjects", type=int, default=15)
     args = ap.parse_args()
@@ -33,6 +33,8 @@ def main() -> None:
     print(f"static study generation: {time.perf_counter() - t:.1f} s ({len(static)} postures)")
     X, types = static.postures, static.grasp_type
     eta = static.normalized_diameter()
+
+    import sklearn.decomposition  # noqa: F401  (import time is not fit time)
 
     t = time.perf_counter()
     PosturalPCA(2).fit(X, types)
