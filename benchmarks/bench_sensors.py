@@ -41,13 +41,13 @@ def _timed(cls, name):
 
     @functools.wraps(original)
     def wrapper(self, *a, **k):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()  # CPU time of this thread: robust to other jobs on the machine
         try:
             return original(self, *a, **k)
         finally:
             s = STATS[cls.__name__]
             s[0] += 1
-            s[1] += time.perf_counter() - t0
+            s[1] += time.thread_time() - t0
     setattr(cls, name, wrapper)
 
 
@@ -58,14 +58,14 @@ for _cls, _name in [(emg.EmgSource, "_update"), (emg.EmgDecoder, "_update"), (im
     _timed(_cls, _name)
 
 
-def add_sensor_suite(b, station_sys, station, user):
+def add_sensor_suite(b, station_sys, station, user, imu_params=None):
     """EMG, IMU + gestures, ToF and palm camera + recognizer on the station's palm."""
     plant = station.plant
     hand = station.hand
     src, dec = emg.add_emg(b, user.emg_source_params(), emg.EmgDecoderParams(
         calibration=emg.run_calibration_protocol(emg.EmgSource(user.emg_source_params()))))
     b.Connect(user.GetOutputPort("muscle_activation"), src.GetInputPort("muscle_activation"))
-    sensor = imu.add_imu(b, plant, plant.GetFrameByName("imu", hand), source=station_sys)
+    sensor = imu.add_imu(b, plant, plant.GetFrameByName("imu", hand), imu_params, source=station_sys)
     imu.add_imu_gestures(b, sensor.GetOutputPort("measurement"))
     query = station_sys.GetOutputPort("query_object")
     distance.add_distance_sensor(b, plant, station.scene_graph, plant.GetFrameByName("tof_sensor", hand),
@@ -82,7 +82,7 @@ def add_sensor_suite(b, station_sys, station, user):
         b.Connect(cam.GetOutputPort(port), rec.GetInputPort(port))
 
 
-def build(sensors: bool):
+def build(sensors: bool, imu_params=None):
     s = load_scenario(default_scenario_path())
     station = build_station(s, controller="python")
     spec = get_object(s.object.name)
@@ -100,11 +100,12 @@ def build(sensors: bool):
     user = b.AddNamedSystem("user", virtual_user.VirtualUser(task, virtual_user.SubjectParams(seed=1)))
     b.Connect(user.GetOutputPort("forearm_desired_state"), st.GetInputPort("forearm_desired_state"))
     b.Connect(b.AddSystem(ConstantVectorSource(np.zeros(3))).get_output_port(), st.GetInputPort("hand_command"))
-    eff = b.AddSystem(ConstantVectorSource([s.hand.effort_limit]))
-    for name in ("thumb", "fingers"):
-        b.Connect(eff.get_output_port(), st.GetInputPort(f"{name}_effort_limit"))
+    if st.HasInputPort("motor_effort_limit"):  # optional input of the station
+        n = st.GetInputPort("motor_effort_limit").size()
+        eff = b.AddSystem(ConstantVectorSource(np.full(n, s.hand.effort_limit)))
+        b.Connect(eff.get_output_port(), st.GetInputPort("motor_effort_limit"))
     if sensors:
-        add_sensor_suite(b, st, station, user)
+        add_sensor_suite(b, st, station, user, imu_params)
     diagram = b.Build()
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
@@ -115,13 +116,17 @@ def build(sensors: bool):
     return sim
 
 
-def run(sensors: bool, sim_time: float) -> float:
-    sim = build(sensors)
+def run(sensors: bool, sim_time: float, imu_params=None) -> float:
+    """Real-time factor by CPU time (wall time is printed in the notes when they differ)."""
+    sim = build(sensors, imu_params)
     sim.Initialize()
     STATS.clear()
-    t0 = time.perf_counter()
+    t0, w0 = time.thread_time(), time.perf_counter()
     sim.AdvanceTo(sim_time)
-    return sim_time / (time.perf_counter() - t0)
+    cpu, wall = time.thread_time() - t0, time.perf_counter() - w0
+    if wall > 1.3 * cpu:
+        print(f"  note: wall {wall:.1f} s vs CPU {cpu:.1f} s: the machine is busy; factors use CPU time")
+    return sim_time / cpu
 
 
 def emg_alone(frame: int, seconds: float = 10.0) -> float:
@@ -130,9 +135,9 @@ def emg_alone(frame: int, seconds: float = 10.0) -> float:
     b.Connect(b.AddSystem(ConstantVectorSource([0.3, 0.0])).get_output_port(), src.GetInputPort("muscle_activation"))
     sim = Simulator(b.Build())
     sim.Initialize()
-    t0 = time.perf_counter()
+    t0 = time.thread_time()
     sim.AdvanceTo(seconds)
-    return (time.perf_counter() - t0) / (seconds * 1000.0) * 1e6  # us per 1 ms EMG tick
+    return (time.thread_time() - t0) / (seconds * 1000.0) * 1e6  # CPU us per 1 ms EMG tick
 
 
 def main() -> None:
@@ -148,11 +153,13 @@ def main() -> None:
         r = run(True, a.sim_time)
         if r > full:
             full, full_stats = r, dict(STATS)
-    print(f"  real-time factor without sensors: {base:.2f}   with the sensor suite: {full:.2f}   "
+    print(f"  real-time factor (CPU time) without sensors: {base:.2f}   with the sensor suite: {full:.2f}   "
           f"(sensor overhead {100 * (1 / full - 1 / base) * base:.0f} % of the base run time)")
-    print(f"  {'system':<24}{'calls/s':>10}{'us/call':>10}{'ms per sim s':>14}")
+    print(f"  {'Python system (CPU time)':<26}{'calls/s':>8}{'us/call':>10}{'ms per sim s':>14}")
     for name, (n, sec) in sorted(full_stats.items(), key=lambda kv: -kv[1][1]):
-        print(f"  {name:<24}{n / a.sim_time:>10.0f}{1e6 * sec / max(n, 1):>10.1f}{1e3 * sec / a.sim_time:>14.2f}")
+        print(f"  {name:<26}{n / a.sim_time:>8.0f}{1e6 * sec / max(n, 1):>10.1f}{1e3 * sec / a.sim_time:>14.2f}")
+    no_aa = run(True, a.sim_time, imu.ImuParams(anti_alias_cutoff_hz=None))
+    print(f"  with the suite but no 1 kHz IMU anti-aliasing filter (C++): {no_aa:.2f}")
     vu = base_stats.get("VirtualUser", [0, 0.0])
     print(f"  (VirtualUser without sensors: {1e6 * vu[1] / max(vu[0], 1):.1f} us/call)")
     print("EMG source + decoder alone, 10 s at 1 kHz:")
