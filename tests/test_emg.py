@@ -8,7 +8,7 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_prosthesis.systems.emg import (
-    CO_CONTRACTION, EXTENSOR_PULSE, FAULT_FLAT, FAULT_NAN, FAULT_SATURATION, FLEXOR_PULSE,
+    CO_CONTRACTION, EXTENSOR_PULSE, FAULT_ARTIFACT, FAULT_FLAT, FAULT_NAN, FAULT_SATURATION, FLEXOR_PULSE,
     EmgCalibration, EmgDecoder, EmgDecoderParams, EmgFault, EmgSource, EmgSourceParams,
     add_emg, calibrate_from_recordings, envelope_offline, run_calibration_protocol)
 
@@ -209,3 +209,15 @@ def test_streaming_envelope_equals_offline_envelope():
         env.append(dec.GetOutputPort("envelope").Eval(ctx_d).copy())
     offline = envelope_offline(emg_signal)[p.frame_samples - 1::p.frame_samples]
     np.testing.assert_allclose(np.array(env), offline, rtol=1e-9, atol=1e-12)
+
+
+def test_motion_artifact_is_flagged_instead_of_becoming_a_command(calibration):
+    burst = EmgFault("motion_artifact", channel=0, t_start_s=1.0, t_end_s=1.5, magnitude=4e-3, frequency_hz=4.0)
+    decoder, ctx, log = simulate([(0.0, 0, 0)], 2.5, calibration, faults=[burst], sample_every=0.05)
+    assert counts(decoder, ctx) == [0, 0, 0]
+    assert any(int(e["fault_flags"][0]) & FAULT_ARTIFACT for e in log)
+    assert log[-1]["fault"][0] == 0
+    # Without the check the same burst leaks through the band pass as a false pulse.
+    unchecked, ctx2, _ = simulate([(0.0, 0, 0)], 2.5, calibration, faults=[burst],
+                                  artifact_threshold_v=float("inf"))
+    assert sum(counts(unchecked, ctx2)) >= 1

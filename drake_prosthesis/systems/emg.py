@@ -36,7 +36,7 @@ CHANNELS = ("flexor", "extensor")
 NO_COMMAND, FLEXOR_PULSE, EXTENSOR_PULSE, CO_CONTRACTION = 0, 1, 2, 3
 
 #: Bits of the per-channel ``fault_flags`` output.
-FAULT_NAN, FAULT_SATURATION, FAULT_FLAT = 1, 2, 4
+FAULT_NAN, FAULT_SATURATION, FAULT_FLAT, FAULT_ARTIFACT = 1, 2, 4, 8
 
 FAULT_KINDS = ("lift_off_flat", "lift_off_saturated", "motion_artifact", "nan", "gain_drift")
 
@@ -383,6 +383,10 @@ class EmgDecoderParams:
         Consecutive unchanged samples that mean a lifted (flat) electrode.
     flat_epsilon_v : float
         Sample-to-sample change below which a sample counts as unchanged, V.
+    artifact_cutoff_hz, artifact_threshold_v : float
+        Motion-artifact check: the raw signal low-passed at ``artifact_cutoff_hz`` (surface EMG
+        has almost no power there) exceeding ``artifact_threshold_v`` is an artifact, V.
+        ``inf`` disables the check.
     fault_hold_s : float
         A channel stays faulted this long after its last bad sample, s (covers filter ringing).
     calibration : EmgCalibration
@@ -403,6 +407,8 @@ class EmgDecoderParams:
     saturation_v: float = 4.9e-3
     flat_samples: int = 30
     flat_epsilon_v: float = 1e-9
+    artifact_cutoff_hz: float = 10.0
+    artifact_threshold_v: float = 1e-3
     fault_hold_s: float = 0.3
     calibration: EmgCalibration = field(default_factory=EmgCalibration)
 
@@ -577,7 +583,7 @@ class EmgDecoder(LeafSystem):
     other: if it joins, one ``co-contraction``; otherwise one ``pulse`` of that channel, and its
     sustained level follows the envelope while the muscle is held. A co-contraction, or a fault,
     blocks further commands until both channels are released. A faulted channel (NaN, saturated,
-    flat) is never active and its samples do not enter the integrated EMG.
+    flat, motion artifact) is never active and its samples do not enter the integrated EMG.
 
     Ports
     -----
@@ -592,8 +598,8 @@ class EmgDecoder(LeafSystem):
     output ``sustained_level`` (2,): normalised envelope of a held single-muscle contraction, else 0.
     output ``integrated_emg`` (2,): integral of the rectified band-passed signal, V*s.
     output ``fault`` (1,): 1 while any channel is faulted.
-    output ``fault_flags`` (2,): per-channel bit mask of the current frame
-        (``FAULT_NAN`` 1, ``FAULT_SATURATION`` 2, ``FAULT_FLAT`` 4), held for ``fault_hold_s``.
+    output ``fault_flags`` (2,): per-channel bit mask of the current frame (``FAULT_NAN`` 1,
+        ``FAULT_SATURATION`` 2, ``FAULT_FLAT`` 4, ``FAULT_ARTIFACT`` 8), held for ``fault_hold_s``.
     """
 
     # State layout offsets (filled in __init__).
@@ -605,6 +611,7 @@ class EmgDecoder(LeafSystem):
         fs = p.sample_rate_hz
         self._dt = n / fs
         self._filt = _EnvelopeFilter(p)
+        self._art = FrameFilter(signal.butter(2, p.artifact_cutoff_hz, fs=fs, output="sos"), n, 2)
         cal = p.calibration
         self._rest = np.asarray(cal.rest_v, float)
         self._span = np.asarray(cal.mvc_v, float) - self._rest
@@ -623,6 +630,8 @@ class EmgDecoder(LeafSystem):
             i += sz
         self._sl["filt"] = slice(i, i + self._filt.size)
         i += self._filt.size
+        self._sl["art"] = slice(i, i + 4)  # artifact low pass: 1 section x 2 states x 2 channels
+        i += 4
         x0 = np.zeros(i)
         x0[self._sl["last"]] = [NO_COMMAND, -1.0]
         x0[self._sl["prev"]] = np.nan  # no previous sample yet: the first cannot look flat
@@ -659,6 +668,8 @@ class EmgDecoder(LeafSystem):
         any_nan = nan.any()
         clean = np.where(nan, 0.0, frame) if any_nan else frame
         sat_c = (np.abs(clean) >= p.saturation_v).any(axis=0).tolist()
+        low, x[S["art"]] = self._art.run(clean, x[S["art"]])
+        art_c = (np.abs(low).max(axis=0) > p.artifact_threshold_v).tolist()
         nan_c = nan.any(axis=0).tolist() if any_nan else [False, False]
         d = np.abs(np.diff(np.vstack([x[S["prev"]], clean]), axis=0))
         changed = ~(d < p.flat_epsilon_v)  # NaN differences count as changes
@@ -671,7 +682,8 @@ class EmgDecoder(LeafSystem):
         for c in range(2):
             idx = np.flatnonzero(changed[:, c])
             flat_n[c] = flat_n[c] + n if idx.size == 0 else float(n - 1 - idx[-1])
-            f = FAULT_NAN * nan_c[c] + FAULT_SATURATION * sat_c[c] + FAULT_FLAT * (flat_n[c] >= p.flat_samples)
+            f = (FAULT_NAN * nan_c[c] + FAULT_SATURATION * sat_c[c] + FAULT_FLAT * (flat_n[c] >= p.flat_samples)
+                 + FAULT_ARTIFACT * art_c[c])
             fault_t[c] = self._hold if f else max(fault_t[c] - dt, 0.0)
             faulted[c] = fault_t[c] > 0
             flags[c] = float(f) if f else (old_flags[c] if faulted[c] else 0.0)
