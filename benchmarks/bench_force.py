@@ -6,7 +6,10 @@ epoch for pre-training (reproduction loss, encoder run once) and training (full 
 encoder run three times), on the CPU with 2 threads and on a CUDA GPU when present, and what
 the thesis' 1500 + 1500 epochs would take.
 
-    .venv/bin/python benchmarks/bench_force.py [--epochs 5] [--threads 2] [--batch-size 32]
+    .venv/bin/python benchmarks/bench_force.py [--epochs 5] [--threads 1,2] [--batch-size 32]
+
+On a busy 2-core machine 2 torch threads are far slower than 1 for these tiny LSTMs (threads
+wait for each other at every small operation), which is why ``train force`` defaults to 1.
 """
 
 from __future__ import annotations
@@ -55,17 +58,19 @@ def time_epochs(x, labels, device: str, epochs: int, batch_size: int) -> tuple[f
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--epochs", type=int, default=5, help="timed epochs per phase")
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", default="1,2", help="comma-separated torch thread counts")
     ap.add_argument("--batch-size", type=int, default=32)
     args = ap.parse_args()
-    torch.set_num_threads(args.threads)
     x, labels, source = handover_like()
     print(f"data: {x.shape[0]} demonstrations x {x.shape[1]} samples x 18 pads ({source})")
-    devices = ["cpu"] + (["cuda"] if torch.cuda.is_available() else [])
-    for dev in devices:
+    runs = [("cpu", int(n)) for n in args.threads.split(",")]
+    if torch.cuda.is_available():
+        runs.append(("cuda", 1))
+    for dev, threads in runs:
+        torch.set_num_threads(threads)
         t0 = time.perf_counter()
         pre, full = time_epochs(x, labels, dev, max(args.epochs, 2), args.batch_size)
-        name = torch.cuda.get_device_name(0) if dev == "cuda" else f"cpu, {args.threads} threads"
+        name = torch.cuda.get_device_name(0) if dev == "cuda" else f"cpu, {threads} threads"
         print(f"[{name}] batch {args.batch_size}: pre-training {pre:.3f} s/epoch, "
               f"full loss {full:.3f} s/epoch; thesis 1500+1500 epochs ~ "
               f"{1500 * (pre + full) / 60:.1f} min (bench wall {time.perf_counter() - t0:.0f} s)")

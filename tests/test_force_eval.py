@@ -144,6 +144,23 @@ def test_train_force_command_writes_models_metrics_and_resumes(tmp_path, monkeyp
     assert "resumed from epoch 4" in capsys.readouterr().out
 
 
+def test_load_study_from_saved_handover_file_and_folder(tmp_path):
+    datasets = pytest.importorskip("drake_prosthesis.datasets")
+    data = datasets.generate_handover_study(seed=3, n_grasps=16)
+    path = datasets.save(data, tmp_path / "study")
+    study = force_commands.load_study(str(path), seed=0)
+    assert len(study.forces) == 16 and study.synthetic
+    assert all(f.shape[1] == 18 for f in study.forces)
+    assert len(force_commands.load_study(str(tmp_path), seed=0).forces) == 16
+    pos, nrm, center, mu = study.frames(0)  # hand pose for the epsilon check
+    assert pos.shape == nrm.shape == (18, 3) and center.shape == (3,) and mu > 0
+    assert np.allclose(np.linalg.norm(nrm, axis=1), 1.0)
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(UserError, match="no handover force data"):
+        force_commands.load_study(str(empty), seed=0)
+
+
 def test_train_force_bad_input(tmp_path):
     args = _parser().parse_args(["train", "force", "--epochs", "-1"])
     with pytest.raises(UserError, match="--epochs"):

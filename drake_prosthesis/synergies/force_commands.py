@@ -154,7 +154,9 @@ def load_study(data_path: str | None, seed: int) -> ForceStudy:
         raise UserError("this build has no data loader (drake_prosthesis.datasets.load)")
     candidates = [path]
     if path.is_dir():
-        candidates += sorted(p for p in path.iterdir() if "handover" in p.name.lower())
+        files = sorted(p for p in path.iterdir() if p.suffix == ".npz")
+        candidates = [p for p in files if "handover" in p.name.lower()] + [
+            p for p in files if "handover" not in p.name.lower()]
     last_err: Exception | None = None
     for cand in candidates:
         try:
@@ -398,7 +400,9 @@ def register_train(train_subparsers) -> argparse.ArgumentParser:
     p = train_subparsers.add_parser(
         "force",
         help="learn static, temporal and dynamic grasp force synergies (thesis ch. 4)",
-        description=__doc__.split("\n\n")[0],
+        description="Learn the static, temporal and dynamic grasp force synergies of thesis "
+                    "chapter 4 from handover force data and write models, PNG figures and "
+                    "metrics.json (thesis values beside ours). Re-running resumes training.",
     )
     p.add_argument("--data", default=None,
                    help="handover force data file/folder (default: generate the synthetic study)")
@@ -410,7 +414,9 @@ def register_train(train_subparsers) -> argparse.ArgumentParser:
     p.add_argument("--n-time", type=int, default=50,
                    help="samples per demonstration on the relative-time grid")
     p.add_argument("--device", default="auto", help="'auto' (GPU when present), 'cpu' or 'cuda'")
-    p.add_argument("--threads", type=int, default=2, help="CPU threads for torch")
+    p.add_argument("--threads", type=int, default=1,
+                   help="CPU threads for torch (default 1: the LSTMs are tiny, and extra threads "
+                        "slow training down sharply on a busy machine)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.set_defaults(func=_cmd_train_force)
     return p
