@@ -1,0 +1,365 @@
+"""Semi-autonomous control (SAC) and the hybrid preshaping control (SAP), thesis 5.4.1-5.4.2.
+
+:class:`SemiAutonomousController` is the control state machine of thesis Fig. 5.6/5.7 as one
+Drake ``LeafSystem`` with abstract state, updated periodically (10 ms):
+
+``IDLE`` --EMG command--> ``RECOGNIZING`` (one palm-camera image, object recognition)
+--known object--> ``SUGGESTING`` (object database + human grasp database; the approach follows
+the IMU: top when level, side beyond +/-15 deg; rotate to change it, shake to switch the
+object) --EMG command (accept)--> ``PRESHAPING`` (the trajectory source plays [0, t_seg] with
+roll compensation) --distance below the threshold (SAC) / flexor held (SAP)--> ``CLOSING``
+--trajectory done--> ``HOLDING`` (constant grasp force from the fragility) --EMG command
+(release)--> ``OPENING`` --> ``IDLE``. A shake after the acceptance aborts at any time:
+``OPENING`` (hand relaxed open), then ``IDLE``; the user starts again with a new image.
+
+SAP (``scheme="SAP"``) differs only in the closing: it starts when the flexor is contracted
+(after the accept contraction has been released once) and advances only while the flexor is
+active: the controller's ``closing_rate`` output is 1 while it is active and 0 otherwise.
+
+The state codes equal :class:`~drake_prosthesis.systems.virtual_user.Display` codes, so the
+``display`` output (the hand's back display) can be read by the virtual user directly.
+
+Defined behaviour on failures (the ``message`` field of ``display``):
+
+* recognition answers *unknown* (``NOT_RECOGNIZED``), names an object without any grasp in the
+  database (``NO_GRASP``), or gives no answer within ``recognition_timeout_s``
+  (``RECOGNITION_TIMEOUT``): back to ``IDLE``, hand open; the next command takes a new image.
+* a suggestion not accepted within ``suggestion_timeout_s``: back to ``IDLE`` (``TIMEOUT``).
+* EMG faults: the decoder issues no commands while a channel is faulted; the controller keeps
+  its state -- a held object is never dropped because of an electrode fault; in SAP a faulted
+  flexor (never active) pauses the closing.
+* distance sensor dropout or out of range (status != 0) or a non-finite reading: no trigger;
+  the preshape waits (the user can abort with a shake).
+* non-finite IMU approach: the last approach is kept; a non-finite shake count is ignored.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from enum import IntEnum
+from typing import Sequence
+
+import numpy as np
+from pydrake.common.value import Value
+from pydrake.systems.framework import Context, LeafSystem, State
+
+from drake_prosthesis.systems.trajectory_source import GraspCommand, TrajectoryPhase
+
+APPROACH_NAMES = ("top", "side")
+"""Approach codes: 0 top (``GestureDetector.TOP``), 1 side."""
+
+
+class SacState(IntEnum):
+    """Controller states; the codes are those of ``virtual_user.Display``."""
+
+    IDLE = 0
+    RECOGNIZING = 1
+    SUGGESTING = 2
+    PRESHAPING = 3
+    CLOSING = 4
+    HOLDING = 5
+    OPENING = 6
+
+
+class SacMessage(IntEnum):
+    """Why the controller is where it is (``display[3]``)."""
+
+    NONE = 0
+    NOT_RECOGNIZED = 1
+    NO_GRASP = 2
+    RECOGNITION_TIMEOUT = 3
+    ABORTED = 4
+    TIMEOUT = 5
+    RELEASED = 6
+
+
+SCHEMES = ("SAC", "SAP")
+TRIGGERS = ("any", "flexor", "extensor", "co")
+
+
+@dataclass
+class SemiAutonomousParams:
+    """Parameters of :class:`SemiAutonomousController`. Times in s, distances in m.
+
+    Attributes
+    ----------
+    scheme : str
+        ``"SAC"`` (distance-triggered automatic closing) or ``"SAP"`` (flexor-driven closing).
+    period : float
+        Update period.
+    distance_threshold_m : float
+        SAC: closing starts as soon as a valid distance reading falls below this (thesis 5.4.1
+        gives no number; ours: the palm ToF reads ~3-10 mm at our grasp poses).
+    min_preshape_s : float
+        SAC: the distance trigger is armed this long after the acceptance.
+    trigger : str
+        EMG commands that count: ``"any"`` (flexor pulse, extensor pulse or co-contraction;
+        thesis 5.4.2: any of the three), ``"flexor"``, ``"extensor"`` or ``"co"``.
+    recognition_timeout_s, suggestion_timeout_s : float
+        Longest wait for a recognition result / for the acceptance of a suggestion.
+    opening_time_s : float
+        Time spent in ``OPENING`` before ``IDLE``.
+    abort_in_holding : bool
+        A shake while holding opens the hand (thesis: "at any time").
+    """
+
+    scheme: str = "SAC"
+    period: float = 0.01
+    distance_threshold_m: float = 0.04
+    min_preshape_s: float = 0.1
+    trigger: str = "any"
+    recognition_timeout_s: float = 2.0
+    suggestion_timeout_s: float = 30.0
+    opening_time_s: float = 0.8
+    abort_in_holding: bool = True
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"SemiAutonomousParams.scheme must be one of {SCHEMES}, got {self.scheme!r}")
+        if self.trigger not in TRIGGERS:
+            raise ValueError(f"SemiAutonomousParams.trigger must be one of {TRIGGERS}, got {self.trigger!r}")
+        for name in ("period", "distance_threshold_m", "recognition_timeout_s", "suggestion_timeout_s"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"SemiAutonomousParams.{name} must be > 0, got {v}")
+        for name in ("min_preshape_s", "opening_time_s"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"SemiAutonomousParams.{name} must be >= 0, got {v}")
+
+
+@dataclass
+class _Memory:
+    """The FSM's abstract state."""
+
+    state: int = SacState.IDLE
+    t_enter: float = 0.0
+    message: int = SacMessage.NONE
+    candidate: int = -1          # index into the controller's candidate list
+    approach: int = -1           # 0 top, 1 side
+    grasp_index: int = -1
+    command: int = GraspCommand.OPEN
+    closing_rate: float = 0.0
+    captures: int = 0            # capture requests issued (the camera's counter)
+    seen_commands: float = -1.0  # EMG command total last seen (-1: not initialised)
+    seen_shakes: float = -1.0
+    seen_recognitions: float = 0.0
+    sap_armed: bool = False
+    accepted_commands: int = 0   # EMG commands that changed the state
+    history: list = field(default_factory=list)  # (time, state) transitions
+
+
+class SemiAutonomousController(LeafSystem):
+    """SAC / SAP grasp suggestion and execution FSM (thesis 5.4.1, Fig. 5.6).
+
+    Parameters
+    ----------
+    grasp_db : HumanGraspDatabase
+        The grasps the trajectory source plays (``grasp_index`` is ``grasp_db.index``).
+    object_db : ObjectDatabase
+        Allowed approaches per object.
+    class_names : sequence of str
+        The recognizer's classes (``object_class`` indexes this). Shaking switches to the next
+        class in this order that has a grasp in ``grasp_db``.
+    params : SemiAutonomousParams
+
+    Input ports
+    -----------
+    command_counts : (3,) EMG decoder: flexor pulses, extensor pulses, co-contractions (totals).
+    emg_active : (2,) EMG decoder ``active`` (flexor, extensor); SAP closing.
+    object_class : (1,) recognizer answer (index into ``class_names``, -1 unknown).
+    recognition_count : (1,) recognizer results so far.
+    approach : (1,) ``GestureDetector`` approach (0 top, 1 side).
+    shake_count : (1,) ``GestureDetector`` shakes so far.
+    distance : (1,) palm ToF distance, m; ``distance_status`` (1,) 0 = valid (optional: valid).
+    trajectory_phase : (1,) ``SynergyTrajectorySource`` phase (CLOSING -> HOLDING).
+
+    Output ports
+    ------------
+    grasp_index : (1,) -> trajectory source; command : (1,) ``GraspCommand`` -> trajectory
+    source; closing_rate : (1,) -> trajectory source; capture_request : (1,) counter -> palm
+    camera; display : (4,) [state (``SacState`` = ``Display`` code), suggested object (index
+    into ``class_names``, -1), approach (0 top, 1 side, -1), ``SacMessage``]; state : (1,).
+    """
+
+    def __init__(self, grasp_db, object_db, class_names: Sequence[str],
+                 params: SemiAutonomousParams | None = None):
+        super().__init__()
+        self.params = p = params or SemiAutonomousParams()
+        p.validate()
+        self.grasp_db, self.object_db = grasp_db, object_db
+        self.class_names = list(class_names)
+        # objects the FSM can suggest, in the recognizer's order
+        self.candidates = [n for n in self.class_names if grasp_db.approaches(n)]
+        self._grasps = {}
+        for n in self.candidates:
+            allowed = [a for a in APPROACH_NAMES if grasp_db.index(n, a) >= 0
+                       and (n not in object_db or object_db[n].allows(a))]
+            self._grasps[n] = {APPROACH_NAMES.index(a): grasp_db.index(n, a) for a in allowed}
+
+        self._counts = self.DeclareVectorInputPort("command_counts", 3)
+        self._active = self.DeclareVectorInputPort("emg_active", 2)
+        self._class = self.DeclareVectorInputPort("object_class", 1)
+        self._nrec = self.DeclareVectorInputPort("recognition_count", 1)
+        self._approach = self.DeclareVectorInputPort("approach", 1)
+        self._shakes = self.DeclareVectorInputPort("shake_count", 1)
+        self._dist = self.DeclareVectorInputPort("distance", 1)
+        self._dist_status = self.DeclareVectorInputPort("distance_status", 1)
+        self._phase = self.DeclareVectorInputPort("trajectory_phase", 1)
+
+        self._mem = self.DeclareAbstractState(Value[object](_Memory()))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(p.period, 0.0, self._update)
+        ticket = {self.abstract_state_ticket(self._mem)}
+        for name, size, fn in (
+                ("grasp_index", 1, lambda m: [m.grasp_index]),
+                ("command", 1, lambda m: [m.command]),
+                ("closing_rate", 1, lambda m: [m.closing_rate]),
+                ("capture_request", 1, lambda m: [m.captures]),
+                ("display", 4, self._display_vector),
+                ("state", 1, lambda m: [m.state])):
+            self.DeclareVectorOutputPort(name, size, self._make_calc(fn), prerequisites_of_calc=ticket)
+
+    # -- outputs -----------------------------------------------------------------------------
+    def _make_calc(self, fn):
+        def calc(context, output):
+            output.SetFromVector(np.asarray(fn(context.get_abstract_state(int(self._mem)).get_value()), float))
+        return calc
+
+    def _display_vector(self, m: _Memory):
+        obj = self.class_names.index(self.candidates[m.candidate]) if m.candidate >= 0 else -1
+        return [m.state, obj, m.approach, m.message]
+
+    def memory(self, context: Context) -> _Memory:
+        """The FSM state in ``context`` (for logging and tests)."""
+        return self.GetMyContextFromRoot(context).get_abstract_state(int(self._mem)).get_value()
+
+    def suggestion(self, context: Context) -> tuple[str | None, str | None]:
+        """(object name, approach name) currently suggested or executed, or (None, None)."""
+        m = self.memory(context)
+        if m.candidate < 0:
+            return None, None
+        return self.candidates[m.candidate], (APPROACH_NAMES[m.approach] if m.approach >= 0 else None)
+
+    # -- helpers -----------------------------------------------------------------------------
+    @staticmethod
+    def _read(port, context, default):
+        if not port.HasValue(context):
+            return default
+        v = np.asarray(port.Eval(context), float)
+        return v if np.all(np.isfinite(v)) else default
+
+    def _command_total(self, counts: np.ndarray) -> float:
+        t = self.params.trigger
+        if t == "any":
+            return float(counts.sum())
+        return float(counts[{"flexor": 0, "extensor": 1, "co": 2}[t]])
+
+    def _enter(self, m: _Memory, state: SacState, t: float, message: SacMessage = SacMessage.NONE):
+        m.state, m.t_enter, m.message = int(state), t, int(message)
+        m.history.append((round(t, 4), int(state)))
+        if state in (SacState.IDLE, SacState.OPENING):
+            m.command, m.closing_rate, m.sap_armed = int(GraspCommand.OPEN), 0.0, False
+            if state is SacState.IDLE:
+                m.candidate, m.approach, m.grasp_index = -1, -1, -1
+
+    def _suggest(self, m: _Memory, approach_in: float) -> None:
+        """Approach from the IMU, limited to what the object allows; grasp index for it."""
+        name = self.candidates[m.candidate]
+        options = self._grasps[name]
+        want = int(approach_in) if approach_in in (0.0, 1.0) else (m.approach if m.approach >= 0 else 0)
+        m.approach = want if want in options else next(iter(options))
+        m.grasp_index = options[m.approach]
+
+    # -- update ------------------------------------------------------------------------------
+    def _update(self, context: Context, state: State) -> None:
+        p = self.params
+        t = context.get_time()
+        m = copy.copy(context.get_abstract_state(int(self._mem)).get_value())
+        m.history = list(m.history)
+        counts = self._read(self._counts, context, None)
+        total = self._command_total(counts) if counts is not None else m.seen_commands
+        shakes_v = self._read(self._shakes, context, None)
+        shakes = float(shakes_v[0]) if shakes_v is not None else m.seen_shakes
+        if m.seen_commands < 0:  # first tick: take the counters as they are
+            m.seen_commands, m.seen_shakes = max(total, 0.0), max(shakes, 0.0)
+        command = total > m.seen_commands
+        shake = shakes > m.seen_shakes
+        m.seen_commands, m.seen_shakes = max(total, m.seen_commands), max(shakes, m.seen_shakes)
+        active = self._read(self._active, context, np.zeros(2))
+        flexor = bool(active[0] > 0.5)
+        s = SacState(m.state)
+        dt_state = t - m.t_enter
+
+        if s is SacState.IDLE:
+            if command:
+                m.captures += 1
+                m.accepted_commands += 1
+                m.seen_recognitions = float(self._read(self._nrec, context, [0.0])[0])
+                self._enter(m, SacState.RECOGNIZING, t)
+        elif s is SacState.RECOGNIZING:
+            n = float(self._read(self._nrec, context, [m.seen_recognitions])[0])
+            if shake:
+                self._enter(m, SacState.IDLE, t, SacMessage.ABORTED)
+            elif n > m.seen_recognitions:
+                m.seen_recognitions = n
+                k = int(round(float(self._read(self._class, context, [-1.0])[0])))
+                name = self.class_names[k] if 0 <= k < len(self.class_names) else None
+                if name is None:
+                    self._enter(m, SacState.IDLE, t, SacMessage.NOT_RECOGNIZED)
+                elif name not in self._grasps:
+                    self._enter(m, SacState.IDLE, t, SacMessage.NO_GRASP)
+                else:
+                    m.candidate = self.candidates.index(name)
+                    self._suggest(m, float(self._read(self._approach, context, [-1.0])[0]))
+                    self._enter(m, SacState.SUGGESTING, t)
+            elif dt_state >= p.recognition_timeout_s:
+                self._enter(m, SacState.IDLE, t, SacMessage.RECOGNITION_TIMEOUT)
+        elif s is SacState.SUGGESTING:
+            if shake:  # switch the suggested object
+                m.candidate = (m.candidate + 1) % len(self.candidates)
+                m.approach = -1
+            self._suggest(m, float(self._read(self._approach, context, [-1.0])[0]))
+            if command:
+                m.accepted_commands += 1
+                m.command = int(GraspCommand.PRESHAPE)
+                m.sap_armed = False
+                self._enter(m, SacState.PRESHAPING, t)
+            elif dt_state >= p.suggestion_timeout_s:
+                self._enter(m, SacState.IDLE, t, SacMessage.TIMEOUT)
+        elif s is SacState.PRESHAPING:
+            if shake:
+                self._enter(m, SacState.OPENING, t, SacMessage.ABORTED)
+            elif p.scheme == "SAC":
+                d = self._read(self._dist, context, [math.inf])[0]
+                ok = self._read(self._dist_status, context, [0.0])[0] == 0.0
+                if ok and d < p.distance_threshold_m and dt_state >= p.min_preshape_s:
+                    m.command, m.closing_rate = int(GraspCommand.CLOSE), 1.0
+                    self._enter(m, SacState.CLOSING, t)
+            else:  # SAP: a new flexor contraction starts the closing
+                if not flexor:
+                    m.sap_armed = True
+                elif m.sap_armed:
+                    m.command, m.closing_rate = int(GraspCommand.CLOSE), 1.0
+                    self._enter(m, SacState.CLOSING, t)
+        elif s is SacState.CLOSING:
+            if shake:
+                self._enter(m, SacState.OPENING, t, SacMessage.ABORTED)
+            else:
+                if p.scheme == "SAP":
+                    m.closing_rate = 1.0 if flexor else 0.0
+                phase = self._read(self._phase, context, [-1.0])[0]
+                if phase == TrajectoryPhase.HOLDING:
+                    self._enter(m, SacState.HOLDING, t)
+        elif s is SacState.HOLDING:
+            if shake and p.abort_in_holding:
+                self._enter(m, SacState.OPENING, t, SacMessage.ABORTED)
+            elif command:
+                m.accepted_commands += 1
+                self._enter(m, SacState.OPENING, t, SacMessage.RELEASED)
+        elif s is SacState.OPENING:
+            if dt_state >= p.opening_time_s:
+                self._enter(m, SacState.IDLE, t, SacMessage(m.message))
+        state.get_mutable_abstract_state(int(self._mem)).set_value(m)

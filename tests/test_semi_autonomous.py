@@ -1,0 +1,190 @@
+"""SAC / SAP state machine with fixed inputs (fast), and closed-loop SAC / SAP episodes."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from drake_prosthesis.grasp_db import default_grasp_database, default_object_database
+from drake_prosthesis.systems.recognizer import DEFAULT_CLASSES
+from drake_prosthesis.systems.semi_autonomous import (
+    SacMessage, SacState, SemiAutonomousController, SemiAutonomousParams,
+)
+from drake_prosthesis.systems.trajectory_source import GraspCommand, TrajectoryPhase
+
+DB, OBJECTS = default_grasp_database(), default_object_database()
+
+
+class Rig:
+    """The controller alone, every input fixed; ``step`` advances time."""
+
+    def __init__(self, scheme="SAC", classes=DEFAULT_CLASSES, **kw):
+        self.classes = classes
+        self.fsm = SemiAutonomousController(DB, OBJECTS, classes,
+                                            SemiAutonomousParams(scheme=scheme, **kw))
+        self.sim = Simulator(self.fsm)
+        self.ctx = self.sim.get_mutable_context()
+        self.inputs = dict(command_counts=[0, 0, 0], emg_active=[0, 0], object_class=[-1],
+                           recognition_count=[0], approach=[0], shake_count=[0], distance=[1.2],
+                           distance_status=[1], trajectory_phase=[TrajectoryPhase.OPEN])
+        self.set()
+        self.sim.Initialize()
+        self.step(0.02)  # the first tick takes the counters as they are
+
+    def set(self, **kw):
+        self.inputs.update(kw)
+        for name, v in self.inputs.items():
+            self.fsm.GetInputPort(name).FixValue(self.ctx, np.asarray(v, float))
+
+    def step(self, dt=0.05, **kw):
+        self.set(**kw)
+        self.sim.AdvanceTo(self.ctx.get_time() + dt)
+        return self
+
+    def out(self, name):
+        return self.fsm.GetOutputPort(name).Eval(self.ctx)
+
+    @property
+    def state(self):
+        return SacState(int(self.out("state")[0]))
+
+    def command(self, kind=0):
+        c = list(self.inputs["command_counts"])
+        c[kind] += 1
+        return self.step(command_counts=c)
+
+    def recognize(self, name):
+        n = self.inputs["recognition_count"][0] + 1
+        k = self.classes.index(name) if name else -1
+        return self.step(object_class=[k], recognition_count=[n])
+
+    def shake(self):
+        return self.step(shake_count=[self.inputs["shake_count"][0] + 1])
+
+    def suggested(self):
+        d = self.out("display")
+        obj = DEFAULT_CLASSES[int(d[1])] if d[1] >= 0 else None
+        return obj, ("top", "side")[int(d[2])] if d[2] >= 0 else None
+
+
+def to_suggestion(r, name="tomato_soup_can", approach=0):
+    r.step(approach=[approach])
+    r.command()
+    assert r.state is SacState.RECOGNIZING
+    assert r.out("capture_request")[0] == 1  # one image was requested
+    r.recognize(name)
+    return r
+
+
+def test_first_command_takes_an_image_and_the_recognised_object_is_suggested():
+    r = to_suggestion(Rig())
+    assert r.state is SacState.SUGGESTING
+    assert r.suggested() == ("tomato_soup_can", "top")
+    assert r.out("grasp_index")[0] == DB.index("tomato_soup_can", "top")
+    assert r.out("command")[0] == GraspCommand.OPEN  # nothing moves before the acceptance
+
+
+def test_level_hand_suggests_top_and_rotating_changes_to_side():
+    r = to_suggestion(Rig(), approach=0)
+    assert r.suggested()[1] == "top"
+    r.step(approach=[1])  # the user rolls the hand beyond 15 deg
+    assert r.suggested() == ("tomato_soup_can", "side")
+    assert r.out("grasp_index")[0] == DB.index("tomato_soup_can", "side")
+    r.step(approach=[0])
+    assert r.suggested()[1] == "top"
+
+
+def test_object_without_a_side_grasp_keeps_its_top_grasp():
+    r = to_suggestion(Rig(), "apple", approach=1)  # apples: top only
+    assert r.suggested() == ("apple", "top")
+
+
+def test_shake_switches_the_suggestion_then_later_aborts_and_opens():
+    r = to_suggestion(Rig())
+    first = r.suggested()[0]
+    r.shake()
+    assert r.state is SacState.SUGGESTING
+    second = r.suggested()[0]
+    assert second != first and second in DB.objects()
+    r.command()  # accept the switched suggestion
+    assert r.state is SacState.PRESHAPING
+    assert r.out("command")[0] == GraspCommand.PRESHAPE
+    assert r.out("grasp_index")[0] == DB.index(second, "top")
+    r.step(0.3).shake()  # abort during the preshape
+    assert r.state is SacState.OPENING
+    assert r.out("command")[0] == GraspCommand.OPEN
+    assert r.out("display")[3] == SacMessage.ABORTED
+    r.step(1.0)
+    assert r.state is SacState.IDLE and r.suggested() == (None, None)
+
+
+def test_distance_trigger_fires_at_the_threshold():
+    r = to_suggestion(Rig(distance_threshold_m=0.04))
+    r.step(approach=[1]).command()
+    r.step(0.3, distance=[0.05], distance_status=[0])
+    assert r.state is SacState.PRESHAPING
+    r.step(0.1, distance=[0.041])
+    assert r.state is SacState.PRESHAPING
+    r.step(0.02, distance=[0.039])
+    assert r.state is SacState.CLOSING
+    assert r.out("command")[0] == GraspCommand.CLOSE
+    r.step(0.1, trajectory_phase=[TrajectoryPhase.HOLDING])
+    assert r.state is SacState.HOLDING
+    r.command()  # release
+    assert r.state is SacState.OPENING and r.out("command")[0] == GraspCommand.OPEN
+
+
+def test_invalid_distance_readings_never_trigger():
+    r = to_suggestion(Rig())
+    r.command()
+    r.step(0.5, distance=[0.01], distance_status=[2])  # dropout holds an old reading
+    r.step(0.2, distance=[np.nan], distance_status=[0])
+    assert r.state is SacState.PRESHAPING
+
+
+def test_shake_aborts_a_held_grasp():
+    r = to_suggestion(Rig())
+    r.command().step(0.3, distance=[0.01], distance_status=[0])
+    r.step(0.1, trajectory_phase=[TrajectoryPhase.HOLDING])
+    assert r.state is SacState.HOLDING
+    r.shake()
+    assert r.state is SacState.OPENING
+
+
+@pytest.mark.parametrize("answer, message", [(None, SacMessage.NOT_RECOGNIZED),
+                                             ("unicorn", SacMessage.NO_GRASP)])
+def test_recognition_failure_or_unknown_object_returns_to_idle(answer, message):
+    r = Rig(classes=DEFAULT_CLASSES + ("unicorn",))  # a class without database grasps
+    r.command().recognize(answer)
+    assert r.state is SacState.IDLE
+    assert r.out("display")[3] == message
+    assert r.out("command")[0] == GraspCommand.OPEN
+    r.command()  # the next command takes a new image
+    assert r.state is SacState.RECOGNIZING and r.out("capture_request")[0] == 2
+
+
+def test_no_recognition_result_times_out():
+    r = Rig(recognition_timeout_s=0.5)
+    r.command().step(0.6)
+    assert r.state is SacState.IDLE and r.out("display")[3] == SacMessage.RECOGNITION_TIMEOUT
+
+
+def test_sap_closes_only_while_the_flexor_is_held():
+    r = to_suggestion(Rig("SAP"))
+    r.step(emg_active=[1, 0]).command()  # the accept contraction is still held
+    r.step(0.2)
+    assert r.state is SacState.PRESHAPING  # holding the accept contraction does not close
+    r.step(0.1, emg_active=[0, 0], distance=[0.01], distance_status=[0])
+    assert r.state is SacState.PRESHAPING  # SAP ignores the distance sensor
+    r.step(0.1, emg_active=[1, 0])
+    assert r.state is SacState.CLOSING and r.out("closing_rate")[0] == 1.0
+    r.step(0.1, emg_active=[0, 0])
+    assert r.state is SacState.CLOSING and r.out("closing_rate")[0] == 0.0  # paused
+    r.step(0.1, emg_active=[1, 0])
+    assert r.out("closing_rate")[0] == 1.0
+
+
+def test_bad_parameters_are_named():
+    with pytest.raises(ValueError, match="scheme"):
+        SemiAutonomousParams(scheme="XYZ").validate()
+    with pytest.raises(ValueError, match="distance_threshold_m"):
+        SemiAutonomousParams(distance_threshold_m=0).validate()
