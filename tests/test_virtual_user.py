@@ -30,8 +30,8 @@ def episode(task, subject=SUBJECT, display=None, t_end=None, with_imu=False, eve
         imu = add_imu(b, rig.plant, rig.plant.GetFrameByName("imu", rig.prosthesis))
         _, ges = add_imu_gestures(b, imu.GetOutputPort("measurement"))
     if display is not None:
-        times, codes, oks = display
-        src = b.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(times, np.vstack([codes, oks]))))
+        times, *rows = display
+        src = b.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(times, np.array(rows, float))))
         b.Connect(src.get_output_port(), user.GetInputPort("display"))
     sim = Simulator(b.Build())
     root = sim.get_mutable_context()
@@ -87,11 +87,12 @@ def test_csc_switches_mode_by_co_contraction_and_holds_each_muscle():
 
 def test_user_reacts_to_display_shakes_off_a_wrong_suggestion_and_waits_for_the_grasp():
     s = SUBJECT
-    task = VirtualUserTask(scheme="SAC", grasp_q=GRASP, hold_s=0.3)
+    task = VirtualUserTask(scheme="SAC", grasp_q=GRASP, hold_s=0.3, object_class=3)
     t_suggest, t_fixed, t_hold = 2.5, 3.2, 7.0
+    # display rows: state, suggested object, approach, message (the SAC controller's layout)
     display = ([0.0, t_suggest, t_fixed, t_hold, 60.0],
                [Display.IDLE, Display.SUGGESTING, Display.SUGGESTING, Display.HOLDING, Display.HOLDING],
-               [1, 0, 1, 1, 1])
+               [-1, 5, 3, 3, 3], [0, 0, 0, 0, 0], [0, 0, 0, 0, 0])
     user, log = episode(task, display=display, with_imu=True)
     # One shake (seen by the IMU gesture detector), then the accept pulse after a second look.
     assert log[-1]["shakes"] == 1
@@ -104,6 +105,21 @@ def test_user_reacts_to_display_shakes_off_a_wrong_suggestion_and_waits_for_the_
     t_reach = action_end(user, log, "move:reach")
     t_lift = next(e["t"] for e in log if e["t"] > t_reach and e["q"][2] > GRASP[2] + 0.005)
     assert t_hold + s.reaction_time_s < t_lift < t_hold + s.reaction_time_s + 0.35
+
+
+def test_user_takes_a_new_image_when_recognition_fails():
+    s = SUBJECT
+    task = VirtualUserTask(scheme="SAC", grasp_q=GRASP, hold_s=0.2)
+    # RECOGNIZING after the first trigger, back to IDLE (not recognised) at 3.0 s, then a suggestion.
+    display = ([0.0, 2.2, 3.0, 5.5, 9.0, 60.0],
+               [Display.IDLE, Display.RECOGNIZING, Display.IDLE, Display.SUGGESTING, Display.HOLDING,
+                Display.HOLDING],
+               [-1, -1, -1, 2, 2, 2], [0, 0, 0, 0, 0, 0], [0, 0, 1, 0, 0, 0])
+    user, log = episode(task, display=display, t_end=14.0)
+    # trigger, new trigger after the failure, accept.
+    assert log[-1]["counts"].tolist() == [3, 0, 0]
+    second = next(e for e in log if e["counts"][0] == 2)
+    assert 3.0 + s.reaction_time_s < second["last"][1] < 3.0 + s.reaction_time_s + 0.25
 
 
 def test_subjects_are_seeded_and_varied():

@@ -97,8 +97,10 @@ def add_forearm_rig(builder: DiagramBuilder, time_step: float = 0.001,
 class Display(IntEnum):
     """Hand states the virtual user reads from the controller's display/state output.
 
-    A controller (or a small adapter in front of the user's ``display`` input) reports one of
-    these codes; the user reacts to a change after their reaction time.
+    The user's ``display`` input is the 4-vector of
+    :class:`~drake_prosthesis.systems.semi_autonomous.SemiAutonomousController`'s ``display``
+    output: [state (one of these codes), suggested object (class index, -1 none), approach
+    (0 top, 1 side, -1), message]. The user reacts to a change after their reaction time.
     """
 
     IDLE = 0
@@ -256,7 +258,11 @@ class VirtualUserTask:
     open_loop_wait_s : float
         Without a connected display: how long the subject waits where they would watch it.
     max_switches : int
-        SAC/SAP: how often the subject shakes to switch a wrong suggestion before accepting.
+        SAC/SAP: how often the subject shakes to switch a wrong suggestion, or takes a new image
+        after a failed recognition, before giving up waiting (then accepting / carrying on).
+    object_class : int
+        The object the subject wants, as the controller's class index (display[1]); a
+        suggestion of another object is shaken off. -1: accept whatever is suggested.
     """
 
     scheme: str = "SAC"
@@ -274,6 +280,7 @@ class VirtualUserTask:
     close_hold_max_s: float = 2.5
     open_loop_wait_s: float = 1.0
     max_switches: int = 3
+    object_class: int = -1
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first bad field."""
@@ -332,7 +339,10 @@ class VirtualUser(LeafSystem):
 
     Ports
     -----
-    input ``display`` (2,), optional: [``Display`` code, suggestion ok (1) / wrong (0)].
+    input ``display`` (4,), optional: [``Display`` code, suggested object, approach, message]
+        (the SAC/SAP controller's ``display`` output). Waiting for a suggestion, the user takes a
+        new image (another trigger) when the controller falls back to ``IDLE`` (recognition
+        failed), and shakes off a suggestion of an object other than ``task.object_class``.
         Unconnected, the user waits ``open_loop_wait_s`` where they would watch the display,
         holds a closing contraction for half of ``close_hold_max_s`` and accepts every suggestion.
     output ``forearm_desired_state`` (12,): mount positions (x, y, z m; yaw, pitch, roll rad)
@@ -360,7 +370,7 @@ class VirtualUser(LeafSystem):
                                                                   rng.integers(0, 2, n_mistakes)))
         """Times (s) and channels of the subject's unintended contractions."""
 
-        self._display = self.DeclareVectorInputPort("display", 2)
+        self._display = self.DeclareVectorInputPort("display", 4)
         q0 = np.asarray(task.start_q, float)
         # mem: [idx, t_start, t_seen, switches, sub, release_t] + q_base(6) + q0(6) + goal(6)
         first_goal = np.asarray(self.actions[0][1]["goal"], float)  # the script starts with a move
@@ -385,9 +395,10 @@ class VirtualUser(LeafSystem):
         A.append(("move", dict(label="aim", goal=view, T=s.reach_duration_s)))
         A.append(("dwell", dict(T=s.reaction_time_s)))
         if t.scheme in ("SAC", "SAP"):
+            trigger_idx = len(A)
             A.append(("pulse", dict(label="trigger", ch=trig)))
             wait_idx = len(A)
-            A.append(("wait", dict(label="suggestion", codes={Display.SUGGESTING})))
+            A.append(("wait", dict(label="suggestion", codes={Display.SUGGESTING}, retry_to=trigger_idx)))
             A.append(("decide", dict(back_to=wait_idx)))
             A.append(("pulse", dict(label="accept", ch=trig)))
             A.append(("move", dict(label="reach", goal=grasp, T=s.reach_duration_s)))
@@ -418,10 +429,14 @@ class VirtualUser(LeafSystem):
 
     # -- helpers ---------------------------------------------------------------------------------
     def _read_display(self, context):
+        """(state code or None if unconnected, whether the suggestion is the wanted object)."""
         if not self._display.HasValue(context):
-            return None, 1.0
+            return None, True
         v = self._display.Eval(context)
-        return int(round(v[0])), float(v[1])
+        if not np.all(np.isfinite(v[:2])):
+            return None, True
+        want = self.task.object_class
+        return int(round(v[0])), want < 0 or int(round(v[1])) == want
 
     def _contraction(self, ch, tau, duration, level) -> np.ndarray:
         a = np.zeros(2)
@@ -461,6 +476,18 @@ class VirtualUser(LeafSystem):
                 act = self._contraction(a["ch"], tau, s.pulse_duration_s, s.command_level)
                 finished = tau >= s.pulse_duration_s + s.co_contraction_lag_s + self._dt
             elif kind == "wait":
+                if "retry_to" in a and code is not None:
+                    # The controller left IDLE after the trigger (sub = 1) and fell back to IDLE
+                    # without a suggestion: recognition failed; take a new image.
+                    if sub == 0 and code != Display.IDLE:
+                        sub = 1
+                    elif sub == 1 and code == Display.IDLE and release_t < 0:
+                        release_t = t
+                    if release_t >= 0 and t - release_t >= s.reaction_time_s and switches < task.max_switches:
+                        switches += 1
+                        idx, t0, t_seen, sub, release_t = a["retry_to"], t, -1.0, 0, -1.0
+                        q0 = q_base.copy()
+                        continue
                 if t_seen < 0:
                     seen = (code in a["codes"]) if code is not None else tau >= task.open_loop_wait_s
                     if seen or tau >= task.wait_timeout_s:
@@ -468,7 +495,7 @@ class VirtualUser(LeafSystem):
                 finished = t_seen >= 0 and t - t_seen >= s.reaction_time_s
             elif kind == "decide":
                 if sub == 0:
-                    if ok < 0.5 and switches < task.max_switches:
+                    if not ok and switches < task.max_switches:
                         sub = 1  # shake to switch the suggestion
                     else:
                         finished = True
