@@ -135,3 +135,15 @@ def test_bad_gesture_parameters_are_named():
     from drake_prosthesis.systems.imu import OrientationEstimatorParams
     with pytest.raises(ValueError, match="orthogonal"):
         OrientationEstimator(OrientationEstimatorParams(forearm_axis_in_sensor=(0, 0, 1)))
+
+
+def test_imu_dropout_gives_nan_and_estimates_hold():
+    pose = START.copy()
+    pose[5] += np.radians(30.0)
+    sim, rig, imu, est, ges = build(fixed_pose=pose, imu_params=ImuParams(dropout_windows=[(0.6, 0.9)]))
+    log = run(sim, {"m": (imu, "measurement"), "rp": (est, "roll_pitch"), "approach": (ges, "approach"),
+                    "shakes": (ges, "shake_count")}, 1.2)
+    during = [e for i, e in enumerate(log) if 0.65 <= (i + 1) * 0.05 <= 0.85]
+    assert all(np.all(np.isnan(e["m"])) for e in during)
+    assert all(np.degrees(e["rp"][0]) == pytest.approx(30.0, abs=1.5) and e["approach"][0] == SIDE for e in during)
+    assert np.all(np.isfinite(log[-1]["m"])) and log[-1]["shakes"][0] == 0

@@ -21,7 +21,7 @@ so that roll is the *forearm's* roll, as the approach-direction rule needs.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.math import RigidTransform
@@ -57,6 +57,9 @@ class ImuParams:
         point contact (DESIGN: +/-6 m/s^2). ``None`` disables it.
     anti_alias_period_s : float
         Update period of the low pass; use the plant's time step, s.
+    dropout_windows : list of (float, float)
+        Intervals (t_start, t_end) in s during which the readings are lost: the output is NaN
+        (fault injection; the estimator and the gesture detector hold their last values).
     seed : int
     """
 
@@ -67,6 +70,7 @@ class ImuParams:
     gyro_bias_std: float = 0.005
     anti_alias_cutoff_hz: float | None = 40.0
     anti_alias_period_s: float = 0.001
+    dropout_windows: list[tuple[float, float]] = field(default_factory=list)
     seed: int = 0
 
     def validate(self) -> None:
@@ -79,6 +83,9 @@ class ImuParams:
         if self.anti_alias_cutoff_hz is not None and not 0 < self.anti_alias_cutoff_hz < 0.5 / self.anti_alias_period_s:
             raise ValueError(f"anti_alias_cutoff_hz must be in (0, {0.5 / self.anti_alias_period_s}) Hz, "
                              f"got {self.anti_alias_cutoff_hz}")
+        for w in self.dropout_windows:
+            if len(w) != 2 or not w[1] > w[0]:
+                raise ValueError(f"dropout_windows entries must be (t_start, t_end) with t_end > t_start, got {w}")
 
 
 class ImuSampler(LeafSystem):
@@ -108,7 +115,11 @@ class ImuSampler(LeafSystem):
         return self._bias.copy()
 
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
-        k = int(round(context.get_time() * self.params.rate_hz))
+        t = context.get_time()
+        if any(a <= t < b for a, b in self.params.dropout_windows):
+            discrete_state.set_value(self._state, np.full(6, np.nan))
+            return
+        k = int(round(t * self.params.rate_hz))
         y = np.asarray(self._in.Eval(context)) + self._bias + self._std * self._noise.at(k)
         discrete_state.set_value(self._state, y)
 
