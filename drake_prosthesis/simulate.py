@@ -259,30 +259,24 @@ def _plot(result: RunResult, out_dir: Path) -> list[Path]:
     plt.close(fig)
     paths.append(p)
 
+    def series(name, log, labels, ylabel, size):
+        fig, ax = plt.subplots(figsize=size)
+        data = log.data()
+        for i, label in enumerate(labels):
+            ax.plot(log.sample_times(), data[i], label=label)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(ylabel)
+        if len(labels) > 1:
+            ax.legend(fontsize=8, ncol=3)
+        phases(ax)
+        fig.tight_layout()
+        path = out_dir / name
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+
     if "forces" in logs:
-        f = logs["forces"]
-        fig, ax = plt.subplots(figsize=(8, 3.5))
-        for i, name in enumerate(DIGIT_NAMES):
-            ax.plot(f.sample_times(), f.data()[i], label=name)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("contact force on object [N]")
-        ax.legend(fontsize=8, ncol=3)
-        phases(ax)
-        fig.tight_layout()
-        p = out_dir / "contact_forces.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
+        series("contact_forces.png", logs["forces"], DIGIT_NAMES, "contact force on object [N]", (8, 3.5))
     if "epsilon" in logs:
-        e = logs["epsilon"]
-        fig, ax = plt.subplots(figsize=(8, 3))
-        ax.plot(e.sample_times(), e.data().ravel())
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("Ferrari-Canny epsilon (L1)")
-        phases(ax)
-        fig.tight_layout()
-        p = out_dir / "epsilon.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
+        series("epsilon.png", logs["epsilon"], ["epsilon"], "Ferrari-Canny epsilon (L1)", (8, 3))
     return paths
