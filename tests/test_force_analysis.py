@@ -53,6 +53,11 @@ def test_contact_table_majority_vote():
 def test_thesis_table_lists_seven_types():
     assert len(THESIS_TABLE_4_2) == 7
     assert all(0 in pads for pads in THESIS_TABLE_4_2.values())  # thumb DP everywhere
+    names = pad_names()
+    lateral = {names[i] for i in THESIS_TABLE_4_2["lateral"]}
+    assert lateral == {"thumb DP", "index DP", "index MP", "middle PP", "ring MP", "ring PP"}
+    # parallel extension and prismatic 3 finger share a pattern (thesis 4.1.2)
+    assert THESIS_TABLE_4_2["parallel extension"] == THESIS_TABLE_4_2["prismatic 3 finger"]
 
 
 def test_pearson_on_constructed_correlated_data():

@@ -30,20 +30,10 @@ N_PADS = 18
 CONTACT_THRESHOLD_N = 1.0
 """A pad with a normal force above this is a grasp contact (thesis 4.1.2)."""
 
-# Table 4.2 order. The datasets package is the source of truth once it exports the names.
-_PADS_TABLE_4_2 = [
-    "thumb DP", "thumb PP", "index DP", "index MP", "index PP", "middle DP", "middle MP",
-    "middle PP", "ring DP", "ring MP", "ring PP", "little DP", "little MP", "little PP",
-    "palm distal", "palm radial", "palm ulnar", "palm proximal",
-]
-
-
 def pad_names() -> list[str]:
-    """The 18 pad names in Table 4.2 order (from ``drake_prosthesis.datasets`` when present)."""
-    try:
-        from drake_prosthesis.datasets import PRESSURE_PADS_18  # type: ignore[attr-defined]
-    except ImportError:
-        return list(_PADS_TABLE_4_2)
+    """The 18 pad names in Table 4.2 order (``drake_prosthesis.datasets.PRESSURE_PADS_18``)."""
+    from drake_prosthesis.datasets.hand_model import PRESSURE_PADS_18
+
     return list(PRESSURE_PADS_18)
 
 

@@ -463,7 +463,7 @@ class DynamicForceSynergies:
             )
         self.model_.load_state_dict(state["model"])
         opt.load_state_dict(state["optimizer"])
-        gen.set_state(state["torch_rng"].cpu() if gen.device.type == "cpu" else state["torch_rng"])
+        gen.set_state(state["torch_rng"].cpu())  # generator states are CPU byte tensors
         rng = np.random.default_rng()
         rng.bit_generator.state = json.loads(state["numpy_rng"])
         self.history_ = TrainingHistory(**json.loads(state["history"]))
