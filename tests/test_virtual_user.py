@@ -146,6 +146,18 @@ def test_mistakes_add_unintended_contractions():
     assert user.GetOutputPort("muscle_activation").Eval(ctx)[c] > 0.1
 
 
+def test_csc_user_holds_the_flexor_until_the_display_shows_holding():
+    s = SUBJECT
+    task = VirtualUserTask(scheme="CSC", grasp_q=GRASP, hold_s=0.2, close_hold_max_s=5.0)
+    user = VirtualUser(task, s)
+    assert user.GetInputPort("display").size() == 2          # the CSC controller's [code, 1]
+    t_hold = 3.5
+    display = ([0.0, t_hold, 60.0], [Display.IDLE, Display.HOLDING, Display.HOLDING], [1, 1, 1])
+    user, log = episode(task, display=display, t_end=9.0)
+    t_close = action_end(user, log, "hold:close")
+    assert t_hold + s.reaction_time_s <= t_close < t_hold + s.reaction_time_s + 0.2
+
+
 def test_bad_task_is_named():
     with pytest.raises(ValueError, match="scheme"):
         VirtualUser(VirtualUserTask(scheme="manual"))

@@ -340,7 +340,8 @@ class VirtualUser(LeafSystem):
     Ports
     -----
     input ``display`` (4,), optional: [``Display`` code, suggested object, approach, message]
-        (the SAC/SAP controller's ``display`` output). Waiting for a suggestion, the user takes a
+        (the SAC/SAP controller's ``display`` output). With ``display_size=2`` (the default for
+        CSC, whose controller shows no suggestion): [``Display`` code, suggestion ok 1 / 0]. Waiting for a suggestion, the user takes a
         new image (another trigger) when the controller falls back to ``IDLE`` (recognition
         failed), and shakes off a suggestion of an object other than ``task.object_class``.
         Unconnected, the user waits ``open_loop_wait_s`` where they would watch the display,
@@ -352,7 +353,7 @@ class VirtualUser(LeafSystem):
     """
 
     def __init__(self, task: VirtualUserTask | None = None, subject: SubjectParams | None = None,
-                 rate_hz: float = 100.0, horizon_s: float = 120.0):
+                 rate_hz: float = 100.0, horizon_s: float = 120.0, display_size: int | None = None):
         super().__init__()
         self.task = task = task or VirtualUserTask()
         self.subject = subj = subject or SubjectParams()
@@ -370,7 +371,12 @@ class VirtualUser(LeafSystem):
                                                                   rng.integers(0, 2, n_mistakes)))
         """Times (s) and channels of the subject's unintended contractions."""
 
-        self._display = self.DeclareVectorInputPort("display", 4)
+        if display_size is None:
+            display_size = 2 if task.scheme == "CSC" else 4
+        if display_size not in (2, 4):
+            raise ValueError(f"display_size must be 2 or 4, got {display_size}")
+        self._display_size = display_size
+        self._display = self.DeclareVectorInputPort("display", display_size)
         q0 = np.asarray(task.start_q, float)
         # mem: [idx, t_start, t_seen, switches, sub, release_t] + q_base(6) + q0(6) + goal(6)
         first_goal = np.asarray(self.actions[0][1]["goal"], float)  # the script starts with a move
@@ -435,6 +441,8 @@ class VirtualUser(LeafSystem):
         v = self._display.Eval(context)
         if not np.all(np.isfinite(v[:2])):
             return None, True
+        if self._display_size == 2:  # [code, suggestion ok 1/0]
+            return int(round(v[0])), v[1] >= 0.5
         want = self.task.object_class
         return int(round(v[0])), want < 0 or int(round(v[1])) == want
 
