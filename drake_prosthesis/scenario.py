@@ -84,6 +84,46 @@ class Outputs:
     """Hz, evaluation rate of grasp quality and contact forces."""
 
 
+EPISODE_SCHEMES = ("sac", "sap", "csc")
+EPISODE_SUBJECTS = ("typical", "sampled")
+
+
+@dataclass
+class EpisodeConfig:
+    """A closed-loop grasp episode (``drake_prosthesis.episode``) instead of the scripted grasp.
+
+    The virtual user wears the hand and grasps ``object`` under a control scheme; the
+    ``forearm`` section then only gives ``clearance``, ``grasp_height``, ``lift_height``,
+    ``hold_duration`` and ``rotate_angle_deg``, and ``hand`` is not used.
+    """
+
+    scheme: str = "sac"
+    """sac (semi-autonomous), sap (semi-autonomous preshape, flexor-driven closing) or csc
+    (conventional sequential control), thesis 5.4.2."""
+    approach: str = "side"
+    """Approach the virtual user takes: side or top."""
+    subject: str = "typical"
+    """typical: the median virtual subject without unintended contractions; sampled: subject
+    ``subject_index`` drawn from the subject distribution with ``subject_seed``."""
+    subject_seed: int = 0
+    subject_index: int = 0
+    recognizer_accuracy: float = 1.0
+    """Probability that the recognizer names the right object (confusion-matrix model)."""
+    distance_threshold_m: float = 0.04
+    """SAC: the palm distance below which closing starts, m."""
+    max_attempts: int = 2
+    """Thesis 5.4.2: a second trial after a failed grasp."""
+    attempt_timeout_s: float = 30.0
+    """Simulated time after which an attempt counts as failed, s."""
+    csc_forearm_roll_deg: float = 0.0
+    """CSC: the user holds the forearm this far (roll) from the grasp orientation and turns the
+    hand back with the wrist mode (0: no wrist rotation, no mode switch)."""
+    top_wrist_gain: float = 0.0
+    """Scale of the database's wrist motion for top grasps (see docs/control.md)."""
+    side_wrist_gain: float = 1.0
+    """Scale of the database's wrist motion for side grasps."""
+
+
 @dataclass
 class Scenario:
     """One simulation run of the prosthetic hand."""
@@ -102,6 +142,8 @@ class Scenario:
     """Simulated time, s; default the end of the forearm script plus 0.2 s."""
     seed: int = 0
     """Seed of every random number in the run."""
+    episode: Optional[EpisodeConfig] = None
+    """If given, a closed-loop episode (virtual user, sensors, controller) replaces the script."""
 
     @property
     def step(self) -> float:
@@ -139,7 +181,33 @@ def validate_scenario(s: Scenario) -> Scenario:
         raise UserError(f"duration: must be positive, got {s.duration}")
     if not s.outputs.log_rate > 0 or not s.outputs.quality_rate > 0:
         raise UserError("outputs.log_rate and outputs.quality_rate must be positive")
+    if s.episode is not None:
+        _validate_episode(s.episode)
     return s
+
+
+def _validate_episode(e: EpisodeConfig) -> None:
+    if e.scheme not in EPISODE_SCHEMES:
+        raise UserError(f"episode.scheme: must be one of {EPISODE_SCHEMES}, got {e.scheme!r}")
+    if e.approach not in APPROACHES:
+        raise UserError(f"episode.approach: must be one of {APPROACHES}, got {e.approach!r}")
+    if e.subject not in EPISODE_SUBJECTS:
+        raise UserError(f"episode.subject: must be one of {EPISODE_SUBJECTS}, got {e.subject!r}")
+    if e.subject_index < 0:
+        raise UserError(f"episode.subject_index: must be >= 0, got {e.subject_index}")
+    if not 0 <= e.recognizer_accuracy <= 1:
+        raise UserError(f"episode.recognizer_accuracy: must be in [0, 1], got {e.recognizer_accuracy}")
+    if not 0 < e.distance_threshold_m < 1.2:
+        raise UserError(f"episode.distance_threshold_m: must be in (0, 1.2) m, got {e.distance_threshold_m}")
+    if e.max_attempts < 1:
+        raise UserError(f"episode.max_attempts: must be >= 1, got {e.max_attempts}")
+    if not e.attempt_timeout_s > 0:
+        raise UserError(f"episode.attempt_timeout_s: must be positive, got {e.attempt_timeout_s}")
+    if not abs(e.csc_forearm_roll_deg) <= 90:
+        raise UserError(f"episode.csc_forearm_roll_deg: must be within +/-90 deg, got {e.csc_forearm_roll_deg}")
+    for name in ("top_wrist_gain", "side_wrist_gain"):
+        if not math.isfinite(getattr(e, name)):
+            raise UserError(f"episode.{name}: must be a finite number")
 
 
 def _check_against_schema(node, schema, where: str = "") -> None:
