@@ -129,7 +129,8 @@ def test_train_force_command_writes_models_metrics_and_resumes(tmp_path, monkeyp
     assert args.func(args) == 0
     for name in ("metrics.json", "analysis.json", "temporal_model.npz", "dynamic_model.pt",
                  "dynamic_checkpoint.pt", "contact_patterns.txt",
-                 "figures/reproduction_error.png", "figures/temporal_gmr.png"):
+                 "figures/reproduction_error.png", "figures/temporal_gmr.png",
+                 "figures/static_trajectories.png", "figures/dynamic_trajectories.png"):
         assert (out / name).exists(), name
     m = json.loads((out / "metrics.json").read_text())
     assert m["data"]["source"] == "synthetic"

@@ -283,10 +283,11 @@ def run_force_pipeline(
     if figures:
         from drake_prosthesis.synergies import force_eval as fp
 
-        fp.plot_contact_patterns(table, fig_dir / "contact_patterns.png")
-        fp.plot_correlation(pcc, names, fig_dir / "pearson_correlation.png")
-        fp.plot_explained_variance(pca, fig_dir / "explained_variance.png")
-        fp.plot_mean_synergies({g: mean_syn[g] for g in eval_types}, fig_dir / "mean_synergies.png")
+        fp.plot_contact_patterns(table, fig_dir / "contact_patterns.png", source=tag)
+        fp.plot_correlation(pcc, names, fig_dir / "pearson_correlation.png", source=tag)
+        fp.plot_explained_variance(pca, fig_dir / "explained_variance.png", source=tag)
+        fp.plot_mean_synergies({g: mean_syn[g] for g in eval_types},
+                               fig_dir / "mean_synergies.png", source=tag)
 
     # 2. temporal -----------------------------------------------------------------------------
     timing["analysis"], t_stage = time.perf_counter() - t_stage, time.perf_counter()
@@ -296,7 +297,10 @@ def run_force_pipeline(
     temporal.fit(x, labels)
     temporal.save(out / "temporal_model.npz", metadata={"data": tag})
     if figures:
-        fp.plot_gmr(temporal, eval_types, fig_dir / "temporal_gmr.png")
+        fp.plot_gmr(temporal, eval_types, fig_dir / "temporal_gmr.png", source=tag)
+        fp.plot_synergy_trajectories(
+            temporal.trajectories(x), labels, eval_types, fig_dir / "static_trajectories.png",
+            f"Synergy trajectories in the static space ({tag} data)")
 
     # 3. dynamic ------------------------------------------------------------------------------
     timing["temporal"], t_stage = time.perf_counter() - t_stage, time.perf_counter()
@@ -310,6 +314,9 @@ def run_force_pipeline(
     dynamic.save(out / "dynamic_model.pt", metadata={"data": tag})
     if figures:
         fp.plot_training(dynamic.history_, fig_dir / "dynamic_training.png")
+        fp.plot_synergy_trajectories(
+            dynamic.encode(x)[0], labels, eval_types, fig_dir / "dynamic_trajectories.png",
+            f"Mean trajectories in the dynamic synergy space ({tag} data)")
 
     # 4. evaluation ---------------------------------------------------------------------------
     timing["dynamic"], t_stage = time.perf_counter() - t_stage, time.perf_counter()
@@ -342,7 +349,8 @@ def run_force_pipeline(
     }
     _write_json(metrics_path, metrics)
     if figures:
-        fp.plot_reproduction(err_static, err_dyn, eval_types, fig_dir / "reproduction_error.png")
+        fp.plot_reproduction(err_static, err_dyn, eval_types, fig_dir / "reproduction_error.png",
+                             source=tag)
         g0 = "palmar pinch" if "palmar pinch" in eval_types else eval_types[0]
         demo = x[np.flatnonzero(labels == g0)[0]]
         fp.plot_generated(demo, temporal.generate(g0, 1, seed=seed)[0],
@@ -366,7 +374,7 @@ def run_force_pipeline(
                 "n_grasps": eps.n_grasps,
             }
             if figures:
-                fp.plot_epsilon(eps, fig_dir / "epsilon.png")
+                fp.plot_epsilon(eps, fig_dir / "epsilon.png", source=tag)
     timing["evaluation"] = time.perf_counter() - t_stage
     metrics["timing_s"] = timing
     _write_json(metrics_path, metrics)

@@ -210,7 +210,7 @@ def _save(plt, fig, path) -> None:
     plt.close(fig)
 
 
-def plot_contact_patterns(table, path) -> None:
+def plot_contact_patterns(table, path, source: str = "synthetic") -> None:
     """Contact frequency per pad and grasp type; dots mark contacts (Table 4.2 layout)."""
     plt, fig, ax = _figure(path, (7, 6.5))
     im = ax.imshow(table.frequency, cmap="Greens", vmin=0, vmax=1, aspect="auto")
@@ -219,26 +219,26 @@ def plot_contact_patterns(table, path) -> None:
     ax.set_yticks(range(len(table.pads)), table.pads)
     ax.set_xticks(range(len(table.grasp_types)), table.grasp_types, rotation=40, ha="right")
     fig.colorbar(im, ax=ax, label="fraction of grasps with > 1 N")
-    ax.set_title("Grasp contact patterns (synthetic data)")
+    ax.set_title(f"Grasp contact patterns ({source} data)")
     _save(plt, fig, path)
 
 
-def plot_correlation(pcc, pads, path) -> None:
+def plot_correlation(pcc, pads, path, source: str = "synthetic") -> None:
     """Pearson correlation between pads (thesis Fig. 4.4)."""
     plt, fig, ax = _figure(path, (7.5, 6.5))
     im = ax.imshow(np.nan_to_num(pcc), cmap="coolwarm", vmin=-1, vmax=1)
     ax.set_xticks(range(len(pads)), pads, rotation=90)
     ax.set_yticks(range(len(pads)), pads)
     fig.colorbar(im, ax=ax, label="PCC")
-    ax.set_title("Correlation of static grasp forces (synthetic data)")
+    ax.set_title(f"Correlation of static grasp forces ({source} data)")
     _save(plt, fig, path)
 
 
-def plot_explained_variance(pca, path) -> None:
+def plot_explained_variance(pca, path, source: str = "synthetic") -> None:
     """Cumulative explained variance over the number of static synergies (thesis Fig. 4.5)."""
     plt, fig, ax = _figure(path)
     k = np.arange(1, pca.cumulative_explained_variance_.size + 1)
-    ax.plot(k, 100 * pca.cumulative_explained_variance_, "o-", label="ours (synthetic)")
+    ax.plot(k, 100 * pca.cumulative_explained_variance_, "o-", label=f"ours ({source})")
     ax.axhline(90, color="gray", ls="--", lw=1)
     ax.axvline(8, color="tab:red", ls=":", label="thesis: 8 synergies > 90 %")
     ax.set_xlabel("number of static force synergies")
@@ -247,7 +247,7 @@ def plot_explained_variance(pca, path) -> None:
     _save(plt, fig, path)
 
 
-def plot_mean_synergies(mean_by_type: dict, path) -> None:
+def plot_mean_synergies(mean_by_type: dict, path, source: str = "synthetic") -> None:
     """Normalised mean synergy values per grasp type (thesis Fig. 4.7)."""
     plt, fig, ax = _figure(path, (8, 4.5))
     types = list(mean_by_type)
@@ -258,11 +258,11 @@ def plot_mean_synergies(mean_by_type: dict, path) -> None:
     ax.set_xticks(np.arange(k) + 0.4 - w / 2, [f"s{i + 1}" for i in range(k)])
     ax.set_ylabel("normalised mean synergy")
     ax.legend(fontsize=7, ncol=2)
-    ax.set_title("Mean static force synergies per grasp type (synthetic data)")
+    ax.set_title(f"Mean static force synergies per grasp type ({source} data)")
     _save(plt, fig, path)
 
 
-def plot_gmr(temporal, types, path, n_show: int = 3) -> None:
+def plot_gmr(temporal, types, path, n_show: int = 3, source: str = "synthetic") -> None:
     """GMR expectation +/- one standard deviation over time per type (thesis Fig. 4.10)."""
     import matplotlib
 
@@ -285,7 +285,7 @@ def plot_gmr(temporal, types, path, n_show: int = 3) -> None:
             ax.set_title(f"synergy {j + 1}")
             ax.set_xlabel("relative grasp time")
     axes[0, 0].legend(fontsize=7)
-    fig.suptitle("GMR of synergy trajectories in the static space (synthetic data)")
+    fig.suptitle(f"GMR of synergy trajectories in the static space ({source} data)")
     _save(plt, fig, path)
 
 
@@ -304,7 +304,7 @@ def plot_training(history, path) -> None:
     _save(plt, fig, path)
 
 
-def plot_reproduction(err_static, err_dynamic, types, path) -> None:
+def plot_reproduction(err_static, err_dynamic, types, path, source: str = "synthetic") -> None:
     """Reproduction error per grasp type for both spaces (thesis Fig. 4.18)."""
     plt, fig, ax = _figure(path, (8, 4.5))
     x = np.arange(len(types))
@@ -315,7 +315,7 @@ def plot_reproduction(err_static, err_dynamic, types, path) -> None:
     ax.set_xticks(x, types, rotation=30, ha="right")
     ax.set_ylabel("reproduction error [% of max force]")
     ax.legend()
-    ax.set_title("Reproduction error (synthetic data; thesis: 0.98 % static, 1.99 % dynamic)")
+    ax.set_title(f"Reproduction error ({source} data; thesis: 0.98 % static, 1.99 % dynamic)")
     _save(plt, fig, path)
 
 
@@ -344,7 +344,7 @@ def plot_generated(demo, static_gen, dynamic_gen, pads, grasp_type, path) -> Non
     _save(plt, fig, path)
 
 
-def plot_epsilon(eps, path) -> None:
+def plot_epsilon(eps, path, source: str = "synthetic") -> None:
     """Epsilon of demonstrated vs generated final forces per type (thesis Fig. 4.19)."""
     plt, fig, ax = _figure(path, (8, 4.5))
     types = list(eps.per_type_generated)
@@ -354,5 +354,44 @@ def plot_epsilon(eps, path) -> None:
     ax.set_xticks(x, types, rotation=30, ha="right")
     ax.set_ylabel("epsilon")
     ax.legend()
-    ax.set_title("Grasp quality of final force patterns (synthetic; thesis 0.337 / 0.338)")
+    ax.set_title(f"Grasp quality of final force patterns ({source}; thesis 0.337 / 0.338)")
+    _save(plt, fig, path)
+
+
+def plot_synergy_trajectories(trajectories, grasp_types, types, path, title: str,
+                              per_type: int = 8) -> None:
+    """First synergies of demonstrations over time, s1-s2 and s1-s3 (thesis Fig. 4.9 / 4.13).
+
+    Parameters
+    ----------
+    trajectories : (n, T, k) synergy trajectories (k = 1: nothing is drawn).
+    grasp_types : (n,) labels; ``types`` are the ones drawn, ``per_type`` demonstrations each.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from pathlib import Path
+
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    s = np.asarray(trajectories)
+    if s.shape[-1] < 2:
+        return
+    dims = (1, 2) if s.shape[-1] >= 3 else (1,)
+    labels = np.asarray(grasp_types, dtype=str)
+    fig, axes = plt.subplots(1, len(dims), figsize=(5.5 * len(dims), 4.5), squeeze=False)
+    axes = axes[0]
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for c, g in enumerate(types):
+        for n, i in enumerate(np.flatnonzero(labels == g)[:per_type]):
+            for ax, j in zip(axes, dims):
+                ax.plot(s[i, :, 0], s[i, :, j], color=colors[c % len(colors)], lw=0.8,
+                        alpha=0.7, label=g if n == 0 else None)
+    for ax, j in zip(axes, dims):
+        ax.plot(s[:, 0, 0], s[:, 0, j], "r.", ms=4)  # start points (no contact)
+        ax.set_xlabel("synergy 1")
+        ax.set_ylabel(f"synergy {j + 1}")
+    axes[0].legend(fontsize=7)
+    fig.suptitle(title)
     _save(plt, fig, path)
