@@ -230,9 +230,9 @@ class ContactPatternTable:
         cols = [t if len(t) <= 12 else t[:12] for t in self.grasp_types]
         lines = [" " * width + " ".join(f"{c:>12}" for c in cols)]
         for i, pad in enumerate(self.pads):
-def stable_grasp_forces(
-    sequences: Sequence[np.ndarray], tail_fraction: float = 0.05
-) -> np.ndarray:
+            marks = " ".join(
+                f"{'•' if self.contact[i, j] else 'o':>12}" for j in range(len(cols))
+            )
             lines.append(f"{pad:<{width}}{marks}")
         lines.append(" " * width + " ".join(f"{'n=' + str(c):>12}" for c in self.counts))
         return "\n".join(lines)
