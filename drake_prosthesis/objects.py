@@ -147,6 +147,23 @@ OBJECTS: dict[str, ObjectSpec] = {
         _spec("pen", "thin", [_cyl(0.010, 0.140, (0, 0, 0), (0, math.pi / 2, 0))], 0.016, 0.010, 0.010, "thesis Table 4.1", rgba=(0.1, 0.1, 0.6, 1)),
         _spec("brush", "handle", [_box(0.200, 0.050, 0.040)], 0.075, 0.040, 0.040, "thesis Table 4.1", True, (0.5, 0.3, 0.2, 1)),
         _spec("softball", "sphere", [Part("sphere", (0.048,))], 0.138, 0.096, 0.096, "thesis Table 4.1", rgba=(0.95, 0.95, 0.6, 1)),
+        # Static grasping study objects (thesis 3.1.2, 5.2) not in objects.md: the sizes and masses
+        # of the synthetic study (drake_prosthesis.datasets.objects), estimates. Objects lying on
+        # the table have their long axis along y, across the fingers of a top grasp.
+        _spec("marker", "thin", [_cyl(0.018, 0.130, (0, 0, 0), (math.pi / 2, 0, 0))], 0.020, 0.018, 0.018, "approx. (synthetic study)", True, (0.1, 0.5, 0.1, 1)),
+        _spec("broom_handle", "thin", [_cyl(0.025, 0.400, (0, 0, 0), (math.pi / 2, 0, 0))], 0.250, 0.025, 0.025, "approx. (synthetic study)", True, (0.6, 0.45, 0.25, 1)),
+        _spec("marble", "sphere", [Part("sphere", (0.008,))], 0.005, 0.016, 0.016, "approx. (synthetic study)", True, (0.3, 0.6, 0.9, 1)),
+        _spec("golf_ball", "sphere", [Part("sphere", (0.0215,))], 0.046, 0.043, 0.043, "approx. (synthetic study)", True, (0.97, 0.97, 0.97, 1)),
+        _spec("tennis_ball", "sphere", [Part("sphere", (0.0325,))], 0.058, 0.065, 0.065, "approx. (synthetic study)", True, (0.8, 0.95, 0.2, 1)),
+        _spec("masking_tape", "disk", [_cyl(0.055, 0.025)], 0.050, 0.025, 0.055, "approx. (synthetic study)", True, (0.95, 0.9, 0.7, 1)),
+        _spec("shoe_polish_tin", "disk", [_cyl(0.060, 0.020)], 0.060, 0.020, 0.060, "approx. (synthetic study)", True, (0.2, 0.2, 0.2, 1)),
+        _spec("jar_lid", "disk", [_cyl(0.070, 0.015)], 0.020, 0.015, 0.070, "approx. (synthetic study)", True, (0.8, 0.8, 0.1, 1)),
+        _spec("coaster", "disk", [_cyl(0.095, 0.005)], 0.025, 0.005, 0.095, "approx. (synthetic study)", True, (0.6, 0.4, 0.2, 1)),
+        _spec("lid_large", "disk", [_cyl(0.110, 0.012)], 0.040, 0.012, 0.110, "approx. (synthetic study)", True, (0.3, 0.3, 0.8, 1)),
+        _spec("cd", "disk", [_cyl(0.120, 0.0012)], 0.016, 0.0012, 0.120, "approx. (synthetic study)", True, (0.85, 0.85, 0.9, 1)),
+        _spec("eraser", "box", [_box(0.050, 0.020, 0.012)], 0.020, 0.012, 0.012, "approx. (synthetic study)", True, (0.9, 0.5, 0.6, 1)),
+        _spec("dice", "box", [_box(0.016, 0.016, 0.016)], 0.005, 0.016, 0.016, "approx. (synthetic study)", True, (0.95, 0.95, 0.95, 1)),
+        _spec("toy_block", "box", [_box(0.030, 0.030, 0.030)], 0.025, 0.030, 0.030, "approx. (synthetic study)", True, (0.9, 0.2, 0.2, 1)),
     ]
 }
 

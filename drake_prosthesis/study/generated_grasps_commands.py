@@ -1,0 +1,67 @@
+"""``drake-prosthesis evaluate generated-grasps``: synergy-generated grasps on the prosthesis.
+
+Thesis 5.2 (success table, Fig. 5.2b) and the robust epsilon of generated grasps (Fig. 3.11);
+see :mod:`drake_prosthesis.study.generated_grasps`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from drake_prosthesis.errors import UserError
+
+
+def register_evaluate(subparsers) -> argparse.ArgumentParser:
+    """Add ``generated-grasps`` to the sub-parsers of the ``evaluate`` group."""
+    p = subparsers.add_parser(
+        "generated-grasps", help="execute synergy-generated grasps on the simulated prosthesis "
+        "with the 4-point protocol (thesis 5.2, Fig. 3.11)", description=_cmd.__doc__)
+    p.add_argument("--model", default=None, metavar="DIR",
+                   help="postural synergy model directory (default: the shipped model)")
+    p.add_argument("--objects", nargs="+", default=None, metavar="NAME",
+                   help="only these objects (model names such as tomato_soup_can, or "
+                        "demonstration names); default: all 13 per type")
+    p.add_argument("--types", nargs="+", default=None, metavar="TYPE",
+                   help="grasp types (default: cylindrical spherical disk pinch)")
+    p.add_argument("--per-object", type=int, default=1,
+                   help="grasps generated per type and object (default 1, as the thesis)")
+    p.add_argument("--contact-mode", choices=["fast", "fidelity"], default="fast")
+    p.add_argument("--closure-margin", type=float, default=0.0,
+                   help="added to both relative motor targets (soft-synergy reference beyond "
+                        "the object); default 0: the thesis' mapping as it is")
+    p.add_argument("--hold-duration", type=float, default=3.0,
+                   help="both holds of the protocol, s (default 3, the thesis protocol)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default="out/generated_grasps", metavar="DIR",
+                   help="results folder; a rerun with the same options resumes there")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd)
+    return p
+
+
+def _cmd(args) -> int:
+    """Generate grasps from the postural synergies for the ten static-study objects and three
+    novel objects per prosthesis grasp type, execute them in simulation with the 4-point
+    protocol and write success_table.json/.md, success.png, epsilon.png and grasps.jsonl."""
+    from drake_prosthesis.study.generated_grasps import GeneratedGraspConfig, run_evaluation
+
+    cfg = GeneratedGraspConfig(per_object=args.per_object, seed=args.seed,
+                               contact_mode=args.contact_mode, closure_margin=args.closure_margin,
+                               hold_duration=args.hold_duration)
+    if args.per_object < 1:
+        raise UserError(f"--per-object must be >= 1, got {args.per_object}")
+    s = run_evaluation(args.out, model_dir=args.model, config=cfg, objects=args.objects,
+                       grasp_types=args.types, progress=not args.quiet)
+    print(f"ours ({s['ours_label']}):")
+    for t, v in s["per_type"].items():
+        e = v["robust_epsilon"]
+        eps = "-" if not e["n"] else f"{e['mean']:.3f}"
+        print(f"  {t:12s} {v['success_pct']:5.1f} %  ({v['points']}/{v['max_points']})  "
+              f"robust epsilon {eps} (n={e['n']})")
+    for k in ("power", "overall"):
+        v, th = s[k], s["thesis"]["success"][k]
+        print(f"  {k:12s} {v['success_pct']:5.1f} %  ({v['points']}/{v['max_points']})   "
+              f"thesis {th['success_pct']} % ({th['points']}/{th['max_points']})")
+    print(f"wrote {args.out}/success_table.json, success_table.md, success.png, epsilon.png")
+    return 0
