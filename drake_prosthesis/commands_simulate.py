@@ -44,6 +44,15 @@ def run(args: argparse.Namespace) -> int:
                           progress=not args.quiet)
     written = write_outputs(result, Path(args.out), plots=scenario.outputs.plots and not args.no_plots)
     r = result.report
+    if scenario.episode is not None:
+        from drake_prosthesis.episode import print_summary
+
+        print_summary(path, r)
+        for pth in written:
+            print("wrote", pth)
+        if args.record:
+            print("wrote", args.record)
+        return 0
     a = r["assessment"]
     print(f"scenario {path}: object {scenario.object.name}, {scenario.forearm.approach} grasp, "
           f"{scenario.contact_mode} contact")

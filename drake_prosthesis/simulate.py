@@ -139,6 +139,10 @@ def _relative_poses(station: Station, states: np.ndarray):
 def run_scenario(scenario: Scenario, meshcat=None, record: Path | None = None,
                  progress: bool = True, controller: str = "python", monitors: bool = True) -> RunResult:
     """Simulate ``scenario`` and return its report (see README for the fields) and logs."""
+    if scenario.episode is not None:  # closed-loop episode (docs/control.md)
+        from drake_prosthesis.episode import run_scenario_episode
+
+        return run_scenario_episode(scenario, meshcat=meshcat, record=record, progress=progress)
     sd = build_scripted_diagram(scenario, meshcat=meshcat, controller=controller, monitors=monitors)
     sim = Simulator(sd.diagram)
     ctx = sim.get_mutable_context()
@@ -216,7 +220,11 @@ def write_outputs(result: RunResult, out_dir: Path, plots: bool = True) -> list[
     tmp.write_text(json.dumps(result.report, indent=2, default=float))
     tmp.replace(path)
     written.append(path)
-    if plots:
+    if plots and "trials" in result.report:  # a closed-loop episode
+        from drake_prosthesis.episode import plot_episode
+
+        written += plot_episode(result, out_dir)
+    elif plots:
         written += _plot(result, out_dir)
     return written
 
