@@ -1,0 +1,392 @@
+"""Study specification: a typed YAML file describing a virtual user study (thesis 5.4.2).
+
+A study is virtual subjects x objects x approach directions x control schemes. The thesis ran
+20 able-bodied subjects, 12 objects, a top and a side grasp wherever the object allows both,
+the three schemes CSC / SAC / SAP in a counterbalanced crossover order, a 1 min practice
+with an object outside the study before each scheme, objects in a random order per subject
+(the same for all three schemes of that subject) and a second trial after a failed grasp.
+
+The schema is a tree of dataclasses loaded with Drake's ``yaml_load_typed`` (like
+:mod:`drake_prosthesis.scenario`); :func:`load_study_spec` turns every error into one line
+naming the key. :func:`plan_episodes` expands a spec into the list of episode specs (plain,
+JSON-able dicts), the unit of work the executors distribute.
+"""
+
+# No ``from __future__ import annotations`` here: yaml_load_typed reads the real field types.
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from drake_prosthesis.errors import UserError
+
+SCHEMES = ("csc", "sac", "sap")
+APPROACHES = ("top", "side")
+CONTACT_MODES = ("fast", "fidelity")
+SCHEME_ORDERS = ("counterbalanced", "fixed", "random")
+OBJECT_ORDERS = ("random", "fixed")
+DEFAULT_EPISODE_FUNCTION = "drake_prosthesis.episode:run_episode"
+
+
+@dataclass
+class SubjectsSpec:
+    """The virtual subjects: how many, and the population they are drawn from."""
+
+    count: int = 4
+    """Number of virtual subjects (thesis 5.4.2: 20)."""
+    seed: int = 0
+    """Seed of the subject draw; subject i is the same whatever ``count`` is."""
+    distribution: dict[str, list[float]] = field(default_factory=dict)
+    """Overrides of the population (``drake_prosthesis.systems.virtual_user.SubjectDistribution``):
+    parameter name -> [median, log-normal sigma], e.g. ``reaction_time_s: [0.5, 0.2]``."""
+
+
+@dataclass
+class PracticeSpec:
+    """A practice episode before each scheme (thesis: 1 min with an object not in the study).
+
+    Practice episodes are run and recorded but excluded from the analysis.
+    """
+
+    enabled: bool = True
+    object: str = "wood_block"
+    approach: str = "top"
+
+
+@dataclass
+class StudySpec:
+    """One virtual user study."""
+
+    name: str = "study"
+    seed: int = 0
+    """Seed of the orders and of every episode (each episode's seed derives from it and the
+    episode's id, so results do not depend on the executor or the number of workers)."""
+    subjects: SubjectsSpec = field(default_factory=SubjectsSpec)
+    objects: list[str] = field(default_factory=lambda: ["tomato_soup_can", "apple"])
+    """Objects of ``drake_prosthesis/grasp_db/object_database.yaml``; ``[study]`` means the
+    twelve objects marked ``study: true`` there."""
+    approaches: list[str] = field(default_factory=lambda: ["top", "side"])
+    """Approach directions; each object is grasped from those of them its database entry allows."""
+    schemes: list[str] = field(default_factory=lambda: list(SCHEMES))
+    """Control schemes: csc (conventional sequential), sac (semi-autonomous), sap (hybrid)."""
+    scheme_order: str = "counterbalanced"
+    """counterbalanced: balanced Latin square (Williams design) over subjects; fixed: the order
+    of ``schemes`` for everyone; random: a seeded random order per subject."""
+    object_order: str = "random"
+    """random: a seeded order per subject, the same for all schemes of that subject; fixed."""
+    practice: PracticeSpec = field(default_factory=PracticeSpec)
+    max_attempts: int = 2
+    """Trials per grasp: the thesis allows a second trial after a failure."""
+    contact_mode: str = "fast"
+    """fast (point contact) or fidelity (hydroelastic), as in the scenarios."""
+    episode_timeout_s: float = 30.0
+    """Simulated time after which an attempt counts as failed, s."""
+    recognizer_accuracy: float = 1.0
+    """Probability that the object recognizer names the right object (1: the thesis' "ideal
+    object information" case)."""
+    episode_function: str = DEFAULT_EPISODE_FUNCTION
+    """``module:function`` that runs one episode spec and returns its metrics."""
+    episode_options: dict[str, float] = field(default_factory=dict)
+    """Extra numeric settings passed unchanged to every episode (e.g. distance_threshold_m)."""
+
+
+# ---------------------------------------------------------------------------------- loading
+
+
+def _check_against_schema(node, schema, where: str = "") -> None:
+    """Unknown keys and wrong types, named by their dotted key (YAML's types are loose)."""
+    if not isinstance(node, dict):
+        raise UserError(f"{where or 'study'}: expected a mapping of keys, got {node!r}")
+    fields = {f.name: f for f in dataclasses.fields(schema)}
+    hints = typing.get_type_hints(schema)
+    for key, value in node.items():
+        name = f"{where}.{key}" if where else str(key)
+        if key not in fields:
+            raise UserError(f"{name}: unknown key; known keys here: {', '.join(fields)}")
+        _check_value(value, hints[key], name)
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _check_value(value, hint, name: str) -> None:
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin is typing.Union:
+        if value is None:
+            if type(None) not in args:
+                raise UserError(f"{name}: a value is required")
+            return
+        hint = next(a for a in args if a is not type(None))
+        origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if value is None:
+        raise UserError(f"{name}: a value is required")
+    if dataclasses.is_dataclass(hint):
+        _check_against_schema(value, hint, name)
+    elif origin is list:
+        if not isinstance(value, list):
+            raise UserError(f"{name}: expected a list, got {value!r}")
+        for i, item in enumerate(value):
+            _check_value(item, args[0], f"{name}[{i}]")
+    elif origin is dict:
+        if not isinstance(value, dict):
+            raise UserError(f"{name}: expected a mapping, got {value!r}")
+        for k, item in value.items():
+            _check_value(item, args[1], f"{name}.{k}")
+    elif hint is float and not _is_number(value):
+        raise UserError(f"{name}: expected a number, got {value!r}")
+    elif hint is int and (isinstance(value, bool) or not isinstance(value, int)):
+        raise UserError(f"{name}: expected an integer, got {value!r}")
+    elif hint is bool and not isinstance(value, bool):
+        raise UserError(f"{name}: expected true or false, got {value!r}")
+    elif hint is str and not isinstance(value, str):
+        raise UserError(f"{name}: expected a string, got {value!r}")
+
+
+def _subject_distribution_fields() -> dict:
+    from drake_prosthesis.systems.virtual_user import SubjectDistribution
+
+    return {f.name: f for f in dataclasses.fields(SubjectDistribution)}
+
+
+def _expand_objects(names: list[str]) -> list[str]:
+    if names == ["study"]:
+        from drake_prosthesis.grasp_db.objects_db import default_object_database
+
+        return [e.name for e in default_object_database().study_objects()]
+    return list(names)
+
+
+def validate_study_spec(s: StudySpec) -> StudySpec:
+    """Check values the YAML types cannot; raises :class:`UserError` naming the key."""
+    from drake_prosthesis.grasp_db.objects_db import default_object_database
+
+    db = default_object_database()
+    if not s.name or any(c in s.name for c in "/\\\n"):
+        raise UserError(f"name: must be a non-empty name without slashes, got {s.name!r}")
+    if s.subjects.count < 1:
+        raise UserError(f"subjects.count: must be >= 1, got {s.subjects.count}")
+    known = _subject_distribution_fields()
+    for key, value in s.subjects.distribution.items():
+        if key not in known:
+            raise UserError(f"subjects.distribution.{key}: unknown subject parameter; known: "
+                            f"{', '.join(known)}")
+        if (len(value) != 2 or not all(math.isfinite(v) for v in value)
+                or not value[0] > 0 or value[1] < 0):
+            raise UserError(f"subjects.distribution.{key}: expected [median > 0, sigma >= 0], "
+                            f"got {value}")
+    s.objects = _expand_objects(s.objects)
+    if not s.objects:
+        raise UserError("objects: give at least one object (or [study] for the thesis' twelve)")
+    if len(set(s.objects)) != len(s.objects):
+        raise UserError(f"objects: listed twice: {sorted({o for o in s.objects if s.objects.count(o) > 1})}")
+    for i, name in enumerate(s.objects):
+        if name not in db:
+            raise UserError(f"objects[{i}]: unknown object {name!r}; known: {', '.join(sorted(db.names))}")
+    if not s.approaches or len(set(s.approaches)) != len(s.approaches):
+        raise UserError(f"approaches: give each of {APPROACHES} at most once, got {s.approaches}")
+    for i, a in enumerate(s.approaches):
+        if a not in APPROACHES:
+            raise UserError(f"approaches[{i}]: must be one of {APPROACHES}, got {a!r}")
+    for name in s.objects:
+        if not any(db[name].allows(a) for a in s.approaches):
+            raise UserError(f"objects: {name!r} allows only {list(db[name].approaches)}, none of "
+                            f"approaches {s.approaches}")
+    if not s.schemes or len(set(s.schemes)) != len(s.schemes):
+        raise UserError(f"schemes: give each of {SCHEMES} at most once, got {s.schemes}")
+    for i, sch in enumerate(s.schemes):
+        if sch not in SCHEMES:
+            raise UserError(f"schemes[{i}]: must be one of {SCHEMES}, got {sch!r}")
+    if s.scheme_order not in SCHEME_ORDERS:
+        raise UserError(f"scheme_order: must be one of {SCHEME_ORDERS}, got {s.scheme_order!r}")
+    if s.object_order not in OBJECT_ORDERS:
+        raise UserError(f"object_order: must be one of {OBJECT_ORDERS}, got {s.object_order!r}")
+    if s.practice.enabled:
+        if s.practice.object not in db:
+            raise UserError(f"practice.object: unknown object {s.practice.object!r}")
+        if s.practice.object in s.objects:
+            raise UserError(f"practice.object: {s.practice.object!r} is one of the study's objects "
+                            "(the thesis practises with an object not in the study)")
+        if s.practice.approach not in APPROACHES or not db[s.practice.object].allows(s.practice.approach):
+            raise UserError(f"practice.approach: {s.practice.approach!r} is not allowed for "
+                            f"{s.practice.object!r} (allowed: {list(db[s.practice.object].approaches)})")
+    if s.max_attempts < 1:
+        raise UserError(f"max_attempts: must be >= 1, got {s.max_attempts}")
+    if s.contact_mode not in CONTACT_MODES:
+        raise UserError(f"contact_mode: must be one of {CONTACT_MODES}, got {s.contact_mode!r}")
+    if not (math.isfinite(s.episode_timeout_s) and s.episode_timeout_s > 0):
+        raise UserError(f"episode_timeout_s: must be a positive number of seconds, got {s.episode_timeout_s}")
+    if not 0 <= s.recognizer_accuracy <= 1:
+        raise UserError(f"recognizer_accuracy: must be in [0, 1], got {s.recognizer_accuracy}")
+    if ":" not in s.episode_function:
+        raise UserError(f"episode_function: expected 'module:function', got {s.episode_function!r}")
+    for key, value in s.episode_options.items():
+        if not math.isfinite(value):
+            raise UserError(f"episode_options.{key}: must be a finite number, got {value}")
+    return s
+
+
+def load_study_spec(path: "str | Path | None" = None, data: Optional[str] = None) -> StudySpec:
+    """Load and validate a study file (or YAML text); every error is a one-line UserError."""
+    import yaml
+    from pydrake.common.yaml import yaml_load_typed
+
+    where = ""
+    if path is not None:
+        path = Path(path)
+        if not path.is_file():
+            raise UserError(f"study file not found: {path}")
+        data = path.read_text()
+        where = f"{path}: "
+    if data is None:
+        return validate_study_spec(StudySpec())
+    try:
+        tree = yaml.safe_load(data)
+    except yaml.YAMLError as err:
+        raise UserError(f"{where}not valid YAML: {' '.join(str(err).split())}") from None
+    if tree is None:
+        return validate_study_spec(StudySpec())
+    try:
+        _check_against_schema(tree, StudySpec)
+        spec = yaml_load_typed(schema=StudySpec, data=data)
+    except UserError as err:
+        raise UserError(f"{where}{err}") from None
+    except Exception as err:  # the loader's own type errors
+        raise UserError(f"{where}invalid study: {' '.join(str(err).split())}") from None
+    try:
+        return validate_study_spec(spec)
+    except UserError as err:
+        raise UserError(f"{where}{err}") from None
+
+
+def study_spec_to_dict(s: StudySpec) -> dict:
+    return dataclasses.asdict(s)
+
+
+def study_spec_from_dict(d: dict) -> StudySpec:
+    """Inverse of :func:`study_spec_to_dict` (validated)."""
+    import yaml
+
+    return load_study_spec(data=yaml.safe_dump(d))
+
+
+def default_study_path() -> Path:
+    return Path(__file__).resolve().parents[2] / "diagrams" / "studies" / "default_study.yaml"
+
+
+# ---------------------------------------------------------------------------------- design
+
+
+def balanced_latin_square(n: int) -> list[list[int]]:
+    """Williams design: orders of ``n`` conditions balancing first-order carry-over.
+
+    Every condition appears once in every position and follows every other condition equally
+    often; for odd ``n`` that needs the ``2 n`` rows returned (the square and its mirror).
+    """
+    first, lo, hi = [0], 1, n - 1
+    for k in range(1, n):
+        if k % 2:
+            first.append(lo)
+            lo += 1
+        else:
+            first.append(hi)
+            hi -= 1
+    rows = [[(c + r) % n for c in first] for r in range(n)]
+    if n % 2:
+        rows += [row[::-1] for row in rows]
+    return rows
+
+
+def scheme_orders(spec: StudySpec) -> list[list[str]]:
+    """The order of schemes of every subject (list of ``subjects.count`` lists)."""
+    n = spec.subjects.count
+    if spec.scheme_order == "fixed":
+        return [list(spec.schemes) for _ in range(n)]
+    if spec.scheme_order == "random":
+        out = []
+        for i in range(n):
+            rng = np.random.default_rng([spec.seed, 1, i])
+            out.append([spec.schemes[j] for j in rng.permutation(len(spec.schemes))])
+        return out
+    rows = balanced_latin_square(len(spec.schemes))
+    return [[spec.schemes[j] for j in rows[i % len(rows)]] for i in range(n)]
+
+
+def object_tasks(spec: StudySpec, subject: int) -> list[tuple[str, str]]:
+    """(object, approach) tasks of one subject in their order (the same for every scheme)."""
+    from drake_prosthesis.grasp_db.objects_db import default_object_database
+
+    db = default_object_database()
+    objects = list(spec.objects)
+    if spec.object_order == "random":
+        rng = np.random.default_rng([spec.seed, 2, subject])
+        objects = [objects[j] for j in rng.permutation(len(objects))]
+    return [(o, a) for o in objects for a in spec.approaches if db[o].allows(a)]
+
+
+def subject_parameters(spec: StudySpec) -> list[dict]:
+    """The virtual subjects' parameters (JSON-able dicts of ``SubjectParams``)."""
+    from drake_prosthesis.systems.virtual_user import SubjectDistribution
+
+    dist = SubjectDistribution(**{k: tuple(v) for k, v in spec.subjects.distribution.items()})
+    subjects = dist.sample(spec.subjects.seed, spec.subjects.count)
+    return [json.loads(json.dumps(dataclasses.asdict(s))) for s in subjects]
+
+
+def episode_seed(study_seed: int, episode_id: str) -> int:
+    """Seed of one episode from the study seed and the episode id (independent of run order)."""
+    digest = hashlib.sha256(f"{int(study_seed)}|{episode_id}".encode()).digest()
+    return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
+
+
+def episode_id(subject: int, scheme: str, obj: str, approach: str, practice: bool = False) -> str:
+    tail = "practice" if practice else f"{obj}-{approach}"
+    return f"s{subject:03d}-{scheme}-{tail}"
+
+
+def plan_episodes(spec: StudySpec) -> list[dict]:
+    """Every episode of the study as a JSON-able spec, in the order a subject performs them.
+
+    Keys: episode_id, study, subject, subject_params, scheme, object, approach, practice,
+    block (position of the scheme in the subject's order), trial (position in the subject's
+    session), max_attempts, contact_mode, timeout_s, recognizer_accuracy, seed, options.
+    """
+    orders = scheme_orders(spec)
+    params = subject_parameters(spec)
+    plan = []
+    for subject in range(spec.subjects.count):
+        tasks = object_tasks(spec, subject)
+        trial = itertools.count()
+        for block, scheme in enumerate(orders[subject]):
+            block_tasks = [(spec.practice.object, spec.practice.approach, True)] if spec.practice.enabled else []
+            block_tasks += [(o, a, False) for o, a in tasks]
+            for obj, approach, practice in block_tasks:
+                eid = episode_id(subject, scheme, obj, approach, practice)
+                plan.append({
+                    "episode_id": eid,
+                    "study": spec.name,
+                    "subject": subject,
+                    "subject_seed": spec.subjects.seed,
+                    "subject_params": params[subject],
+                    "scheme": scheme,
+                    "object": obj,
+                    "approach": approach,
+                    "practice": practice,
+                    "block": block,
+                    "trial": next(trial),
+                    "max_attempts": spec.max_attempts,
+                    "contact_mode": spec.contact_mode,
+                    "timeout_s": spec.episode_timeout_s,
+                    "recognizer_accuracy": spec.recognizer_accuracy,
+                    "seed": episode_seed(spec.seed, eid),
+                    "options": dict(spec.episode_options),
+                })
+    return plan
