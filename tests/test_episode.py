@@ -1,0 +1,118 @@
+"""Closed-loop episodes: virtual user + sensors + SAC / SAP / CSC + station (thesis 5.4.2).
+
+Each episode simulates the whole protocol with short holds (about 8-9 s simulated, 7-9 s of
+wall time here); the three closed-loop tests stay well under a minute together.
+"""
+
+import json
+import math
+import pickle
+
+import numpy as np
+import pytest
+
+from drake_prosthesis import cli
+from drake_prosthesis.episode import EpisodeSpec, run_attempt, run_episode
+from drake_prosthesis.errors import UserError
+from drake_prosthesis.scenario import load_scenario
+from drake_prosthesis.simulate import run_scenario, write_outputs
+
+SHORT = {"hold_duration": 1.0, "max_attempts": 1}
+
+SAC_SCENARIO = """
+object:
+  name: tomato_soup_can
+forearm:
+  hold_duration: 1.0
+episode:
+  scheme: sac
+  approach: side
+  max_attempts: 1
+outputs:
+  plots: false
+"""
+
+
+@pytest.fixture(scope="module")
+def sac_run():
+    return run_scenario(load_scenario(data=SAC_SCENARIO), progress=False)
+
+
+def test_sac_side_grasp_of_the_can_succeeds_with_exactly_two_emg_commands(sac_run):
+    r = sac_run.report
+    assert r["success"] and r["attempts"] == 1 and r["score"] == 4, r["trials"][0]["assessment"]
+    assert r["emg_commands"] == 2  # image + accept; the distance sensor triggered the closing
+    trial = r["trials"][0]
+    states = [s for _, s in trial["controller"]["states"]]
+    assert states == ["RECOGNIZING", "SUGGESTING", "PRESHAPING", "CLOSING", "HOLDING"]
+    assert trial["controller"]["executed_approach"] == "side"  # the hand was rolled beyond 15 deg
+    assert trial["controller"]["images_taken"] == 1
+    # grasp time: start of the episode to the object leaving the table, after the closing
+    t_close = dict((s, t) for t, s in trial["controller"]["states"])["CLOSING"]
+    assert t_close < r["grasp_time_s"] < r["sim_time_s"]
+    assert r["integrated_emg_mVs"] > 0
+    assert r["wall_time_s"] > 0 and r["synthetic"] is True
+
+
+def test_episode_report_is_json_and_written_by_simulate(sac_run, tmp_path):
+    paths = write_outputs(sac_run, tmp_path, plots=False)
+    rep = json.loads(paths[0].read_text())
+    for key in ("success", "score", "attempts", "grasp_time_s", "emg_commands", "integrated_emg_mVs",
+                "sim_time_s", "wall_time_s", "trials"):
+        assert key in rep
+    assert rep["scenario"]["episode"]["scheme"] == "sac"
+
+
+def test_sap_closes_while_the_flexor_is_held_and_completes():
+    r, logs = run_attempt(EpisodeSpec(scheme="sap", options=SHORT).to_scenario())
+    assert r["success"] and r["score"] >= 3, r["assessment"]
+    states = dict((s, t) for t, s in r["controller"]["states"])
+    # closing started by the flexor hold after the reach began, not by the distance sensor
+    assert states["CLOSING"] >= r["user_actions_s"]["hold:close"]
+    assert r["emg_commands"] >= 3  # image, accept, and the closing contraction
+    act = logs["logs"]["activation"]
+    during = (act.sample_times() > states["CLOSING"]) & (act.sample_times() < states["HOLDING"])
+    assert np.all(act.data()[0, during] > 0.1)  # the closing advanced only under the held flexor
+
+
+def test_csc_completes_with_mode_switches_and_turns_the_wrist():
+    spec = EpisodeSpec(scheme="csc", options=dict(SHORT, csc_forearm_roll_deg=20.0))
+    r, logs = run_attempt(spec.to_scenario())
+    assert r["success"] and r["score"] >= 3, r["assessment"]
+    assert r["controller"]["mode_switches"] == 2 and r["controller"]["final_mode"] == "hand"
+    assert r["emg_command_counts"]["co_contractions"] == 2
+    # the user turned the hand back by about the forearm's 20 deg with the wrist mode
+    m = logs["logs"]["motor"]
+    k = np.searchsorted(m.sample_times(), r["user_actions_s"]["move:reach"])
+    wrist_deg = -90.0 + 180.0 * m.data()[2, k] / 0.5
+    assert -32.0 < wrist_deg < -8.0
+
+
+def test_spec_is_picklable_and_bad_specs_are_named():
+    spec = EpisodeSpec(scheme="sap", object="mug", approach="top", options={"hold_duration": 2.0})
+    assert pickle.loads(pickle.dumps(spec)) == spec
+    s = spec.to_scenario()
+    assert s.episode.scheme == "sap" and s.forearm.hold_duration == 2.0
+    with pytest.raises(UserError, match="colour"):
+        EpisodeSpec(options={"colour": 1}).to_scenario()
+    with pytest.raises(UserError, match="episode.scheme"):
+        EpisodeSpec(scheme="auto").to_scenario()
+    with pytest.raises(UserError, match="no grasp"):
+        run_episode(EpisodeSpec(object="tennis_ball"))
+
+
+def test_simulate_reports_a_bad_episode_key_in_one_line(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("episode:\n  scheme: sac\n  aproach: top\n")
+    assert cli.main(["simulate", str(bad), "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "episode.aproach" in err[0]
+
+
+@pytest.mark.slow
+def test_run_episode_is_deterministic_by_seed():
+    spec = dict(scheme="sac", object="tomato_soup_can", approach="side", options=SHORT)
+    a, b = run_episode(spec), run_episode(spec)
+    for key in ("success", "score", "grasp_time_s", "emg_commands", "integrated_emg_mVs", "sim_time_s"):
+        assert a[key] == b[key]
+    json.dumps(a)
