@@ -1,4 +1,5 @@
-"""Command group ``drake-prosthesis evaluate``: evaluations that run the simulated prosthesis."""
+"""Command groups ``drake-prosthesis evaluate`` (evaluations that run the simulated prosthesis)
+and ``drake-prosthesis study`` (virtual user studies, :mod:`drake_prosthesis.study.study_commands`)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ import argparse
 
 
 def register(subparsers) -> argparse.ArgumentParser:
-    """Add the ``evaluate`` command group (``generated-grasps``)."""
+    """Add the ``evaluate`` command group (``generated-grasps``) and the ``study`` group."""
     from drake_prosthesis.study.generated_grasps_commands import register_evaluate
 
     ev = subparsers.add_parser("evaluate", help="evaluate grasps on the simulated prosthesis",
@@ -14,4 +15,8 @@ def register(subparsers) -> argparse.ArgumentParser:
     sub = ev.add_subparsers(dest="evaluate_command", metavar="EVALUATION")
     sub.required = True
     register_evaluate(sub)
+
+    from drake_prosthesis.study.study_commands import register_study
+
+    register_study(subparsers)
     return ev

@@ -40,7 +40,8 @@ def fake_episode(spec: dict) -> dict:
         "score": 4 if success else int(rng.integers(0, 2)),
         "grasp_time_s": grasp_time if success else None,
         "attempts": attempts,
-        "n_commands": commands,
-        "iemg": float(commands * effort * np.exp(0.2 * rng.standard_normal())),
+        "emg_commands": commands,
+        "integrated_emg_mVs": float(commands * effort * np.exp(0.2 * rng.standard_normal())),
         "sim_time_s": grasp_time + 8.0,
+        "wall_time_s": sleep,
     }

@@ -33,7 +33,7 @@ APPROACHES = ("top", "side")
 CONTACT_MODES = ("fast", "fidelity")
 SCHEME_ORDERS = ("counterbalanced", "fixed", "random")
 OBJECT_ORDERS = ("random", "fixed")
-DEFAULT_EPISODE_FUNCTION = "drake_prosthesis.episode:run_episode"
+DEFAULT_EPISODE_FUNCTION = "drake_prosthesis.study.episodes:run_study_episode"
 
 
 @dataclass
@@ -344,7 +344,8 @@ def subject_parameters(spec: StudySpec) -> list[dict]:
 def episode_seed(study_seed: int, episode_id: str) -> int:
     """Seed of one episode from the study seed and the episode id (independent of run order)."""
     digest = hashlib.sha256(f"{int(study_seed)}|{episode_id}".encode()).digest()
-    return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
+    # 22 bits: the episode derives per-trial seeds as seed * 1000 + trial, kept below 2**32.
+    return int.from_bytes(digest[:4], "little") & 0x3FFFFF
 
 
 def episode_id(subject: int, scheme: str, obj: str, approach: str, practice: bool = False) -> str:
@@ -355,7 +356,7 @@ def episode_id(subject: int, scheme: str, obj: str, approach: str, practice: boo
 def plan_episodes(spec: StudySpec) -> list[dict]:
     """Every episode of the study as a JSON-able spec, in the order a subject performs them.
 
-    Keys: episode_id, study, subject, subject_params, scheme, object, approach, practice,
+    Keys: episode_id, study, subject, subject_seed, subject_params, subject_distribution, scheme, object, approach, practice,
     block (position of the scheme in the subject's order), trial (position in the subject's
     session), max_attempts, contact_mode, timeout_s, recognizer_accuracy, seed, options.
     """
@@ -376,6 +377,7 @@ def plan_episodes(spec: StudySpec) -> list[dict]:
                     "subject": subject,
                     "subject_seed": spec.subjects.seed,
                     "subject_params": params[subject],
+                    "subject_distribution": dict(spec.subjects.distribution),
                     "scheme": scheme,
                     "object": obj,
                     "approach": approach,

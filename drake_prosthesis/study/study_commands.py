@@ -1,0 +1,98 @@
+"""``drake-prosthesis study run SPEC`` and ``drake-prosthesis study report DIR``."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from drake_prosthesis.errors import UserError
+
+
+def register_study(subparsers) -> argparse.ArgumentParser:
+    """Add the ``study`` command group (``run``, ``report``)."""
+    p = subparsers.add_parser(
+        "study", help="virtual user studies: CSC vs SAC vs SAP (thesis 5.4.2)",
+        description="Run virtual user studies (virtual subjects x objects x approaches x schemes) "
+                    "on local processes or a Ray cluster, and report them like thesis 5.4.2.")
+    sub = p.add_subparsers(dest="study_command", metavar="ACTION")
+    sub.required = True
+
+    r = sub.add_parser("run", help="run (or resume) a study file",
+                       description="Run the episodes of a study file, appending each result to "
+                                   "OUT/episodes.jsonl as it finishes; re-running skips finished episodes.")
+    r.add_argument("spec", help="study YAML (e.g. diagrams/studies/default_study.yaml)")
+    r.add_argument("--out", help="results folder (default: out/study/<name>)")
+    r.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: all cores; 0: run in this process)")
+    r.add_argument("--ray-address", default=None,
+                   help="run on this Ray cluster (e.g. auto, ray://head:10001) instead of local processes")
+    r.add_argument("--ray", action="store_true", help="run on a local Ray instance")
+    r.add_argument("--limit", type=int, default=None, help="run at most this many episodes, then stop")
+    r.add_argument("--no-report", action="store_true", help="do not write the report at the end")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=cmd_run)
+
+    rep = sub.add_parser("report", help="write report.md, figures and summary.json of a results folder")
+    rep.add_argument("dir", help="results folder of `study run`")
+    rep.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    rep.set_defaults(func=cmd_report)
+
+    pl = sub.add_parser("plan", help="list the episodes a study file would run")
+    pl.add_argument("spec", help="study YAML")
+    pl.set_defaults(func=cmd_plan)
+    return p
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from drake_prosthesis.study.report import write_report
+    from drake_prosthesis.study.runner import run_study
+    from drake_prosthesis.study.spec import load_study_spec
+
+    spec = load_study_spec(args.spec)
+    if args.workers is not None and args.workers < 0:
+        raise UserError(f"--workers: must be >= 0, got {args.workers}")
+    out = Path(args.out) if args.out else Path("out") / "study" / spec.name
+    t0 = time.perf_counter()
+    executor = None
+    if args.ray_address or args.ray:
+        from drake_prosthesis.study.executors import RayExecutor
+
+        executor = RayExecutor(address=args.ray_address, workers=args.workers)
+    try:
+        run = run_study(spec, out, executor=executor, workers=args.workers, progress=not args.quiet,
+                        limit=args.limit)
+    finally:
+        if executor is not None:
+            executor.close()
+    wall = time.perf_counter() - t0
+    rate = f", {60 * run.ran / wall:.1f} episodes/min" if run.ran and wall > 0 else ""
+    print(f"study {spec.name}: {run.planned} episodes planned, {run.skipped} already finished, "
+          f"{run.ran} run ({run.errors} errors) on {run.executor} x{run.workers} in {wall:.1f} s{rate}")
+    print(f"results: {out / 'episodes.jsonl'}")
+    if not args.no_report and run.skipped + run.ran - run.errors > 0:
+        report = write_report(out)
+        print(f"report: {report}")
+    return 1 if run.errors else 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from drake_prosthesis.study.report import write_report
+
+    folder = Path(args.dir)
+    if not folder.is_dir():
+        raise UserError(f"results folder not found: {folder}")
+    path = write_report(folder, plots=not args.no_plots)
+    print(f"report: {path}")
+    return 0
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    from drake_prosthesis.study.spec import load_study_spec, plan_episodes
+
+    spec = load_study_spec(args.spec)
+    plan = plan_episodes(spec)
+    for e in plan:
+        print(f"{e['episode_id']}\tsubject {e['subject']}\tblock {e['block']}\ttrial {e['trial']}\tseed {e['seed']}")
+    print(f"{len(plan)} episodes ({sum(e['practice'] for e in plan)} practice)")
+    return 0
