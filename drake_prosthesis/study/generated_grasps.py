@@ -509,7 +509,7 @@ def _plot(summary: dict, out: Path) -> list[Path]:
     ax.set_ylim(0, 110)
     ax.set_ylabel("grasp success [% of points]")
     ax.set_title("Synergy-generated grasps, 4-point protocol (cf. Fig. 5.2b)")
-    ax.legend(fontsize=8, loc="lower left")
+    ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     p = out / "success.png"
     fig.savefig(p, dpi=120)
