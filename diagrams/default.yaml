@@ -1,7 +1,11 @@
-# The default scenario of `make demo`: the female prosthetic hand, carried by a scripted
-# forearm, grasps the tomato soup can from the side, lifts it, holds 3 s, rotates it 90 deg
-# (palm down, the critical direction) and holds 3 s (thesis 5.2 assessment protocol).
-# Every key is optional; see drake_prosthesis/scenario.py for all fields and defaults.
+# The default scenario of `make demo`: a closed-loop SAC episode. A typical synthetic virtual
+# subject wearing the female prosthetic hand grasps the tomato soup can from the side under the
+# semi-autonomous control (thesis 5.4.1): EMG command -> palm image -> recognition -> side-grasp
+# suggestion (hand rolled beyond 15 deg) -> EMG command (accept) -> preshape from the human grasp
+# database -> the palm distance sensor triggers the closing -> constant grasp force; then lift,
+# hold 3 s, rotate 90 deg (palm down, the critical direction) and hold 3 s (thesis 5.2).
+# The scripted grasp of the simulation core is diagrams/scripted_grasp.yaml.
+# Every key is optional; see drake_prosthesis/scenario.py and docs/control.md.
 hand_size: female
 object:
   name: tomato_soup_can
@@ -9,15 +13,14 @@ object:
   y: 0.0
 contact_mode: fast
 forearm:
-  approach: side
-  standoff: 0.10
   lift_height: 0.10
   hold_duration: 3.0
   rotate_angle_deg: 90.0
-  hold_after_rotate: 3.0
-hand:
-  thumb_closure: 1.0
-  finger_closure: 1.0
+episode:
+  scheme: sac
+  approach: side
+  subject: typical
+  max_attempts: 2
 outputs:
   plots: true
 seed: 0

@@ -1,8 +1,8 @@
-# SAC episode: a typical synthetic virtual subject grasps the tomato soup can from the side under
-# the semi-autonomous control (thesis 5.4.1): EMG command -> image -> suggestion (side: hand
+# SAC episode: a typical synthetic virtual subject grasps the tomato soup can from the side under the
+# semi-autonomous control (thesis 5.4.1): EMG command -> image -> suggestion (side: the hand
 # rolled beyond 15 deg) -> EMG command (accept) -> preshape -> the palm distance sensor triggers
-# the closing -> hold; then lift, hold 3 s, rotate 90 deg, hold 3 s (thesis 5.2).
-# See docs/control.md for the episode keys.
+# the closing -> constant grasp force; then lift, hold 3 s, rotate 90 deg, hold 3 s (thesis 5.2).
+# A failed grasp gets a second trial. Keys: docs/control.md.
 object:
   name: tomato_soup_can
 contact_mode: fast

@@ -415,6 +415,7 @@ def episode_report(scenario: Scenario, meshcat=None, progress: bool = False) -> 
         "integrated_emg_mVs": float(sum(r["integrated_emg_mVs"] for r in trials)),
         "sim_time_s": float(sum(r["sim_time_s"] for r in trials)),
         "wall_time_s": float(time.perf_counter() - wall0),
+        "real_time_factor": float(sum(r["sim_time_s"] for r in trials) / (time.perf_counter() - wall0)),
         "trials": trials,
     }
     return report, logs

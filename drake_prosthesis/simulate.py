@@ -142,6 +142,10 @@ def run_scenario(scenario: Scenario, meshcat=None, record: Path | None = None,
     if scenario.episode is not None:  # closed-loop episode (docs/control.md)
         from drake_prosthesis.episode import run_scenario_episode
 
+        if controller != "python":
+            raise ValueError("closed-loop episodes run the station's python motor controller; use a "
+                             "scripted scenario (diagrams/scripted_grasp.yaml) for "
+                             f"controller={controller!r}")
         return run_scenario_episode(scenario, meshcat=meshcat, record=record, progress=progress)
     sd = build_scripted_diagram(scenario, meshcat=meshcat, controller=controller, monitors=monitors)
     sim = Simulator(sd.diagram)

@@ -116,3 +116,19 @@ def test_run_episode_is_deterministic_by_seed():
     for key in ("success", "score", "grasp_time_s", "emg_commands", "integrated_emg_mVs", "sim_time_s"):
         assert a[key] == b[key]
     json.dumps(a)
+
+
+def test_every_scenario_file_loads_and_episode_files_are_named_by_scheme_and_object():
+    from pathlib import Path
+
+    from drake_prosthesis.scenario import default_scenario_path
+
+    files = sorted(Path(default_scenario_path()).parent.glob("*.yaml"))
+    episodes = 0
+    for f in files:
+        s = load_scenario(f)
+        if s.episode is not None and f.stem not in ("default",):
+            assert f.stem == f"{s.episode.scheme}_{s.object.name}"
+            episodes += 1
+    assert {load_scenario(f).episode.scheme for f in files if load_scenario(f).episode} == {"sac", "sap", "csc"}
+    assert episodes >= 9

@@ -13,11 +13,17 @@ from drake_prosthesis.scenario import Scenario, default_scenario_path, load_scen
 from drake_prosthesis.simulate import run_scenario, write_outputs
 from drake_prosthesis.systems.contact_monitor import DIGIT_NAMES
 
+# The scripted grasp of the simulation core (the default scenario is a closed-loop SAC episode).
+SCRIPTED = default_scenario_path().parent / "scripted_grasp.yaml"
+
 
 def test_default_scenario_file_loads():
     s = load_scenario(default_scenario_path())
     assert s.object.name == "tomato_soup_can" and s.contact_mode == "fast"
     assert s.step == 0.002
+    assert s.episode is not None and s.episode.scheme == "sac" and s.episode.approach == "side"
+    scripted = load_scenario(SCRIPTED)
+    assert scripted.episode is None and scripted.forearm.approach == "side"
 
 
 @pytest.mark.parametrize(
@@ -50,7 +56,7 @@ def test_cli_reports_a_bad_scenario_in_one_line(tmp_path, capsys):
 
 @pytest.fixture(scope="module")
 def default_run():
-    return run_scenario(load_scenario(default_scenario_path()), progress=False)
+    return run_scenario(load_scenario(SCRIPTED), progress=False)
 
 
 def test_default_scenario_lifts_holds_and_rotates_the_can_with_score_4(default_run):
