@@ -1,0 +1,330 @@
+"""Virtual user studies: spec, plan, results file, executors, resume, analysis, report, CLI.
+
+The machinery is tested with the cheap deterministic fake episode
+(``drake_prosthesis.study.fake_episode``); one slow test runs the real closed-loop episode.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drake_prosthesis.cli import main
+from drake_prosthesis.errors import UserError
+from drake_prosthesis.study.analysis import THESIS_5_4_2, add_workload_proxy, analyze, friedman
+from drake_prosthesis.study.executors import InlineExecutor, LocalExecutor, run_one
+from drake_prosthesis.study.results import ResultStore, make_record, read_records
+from drake_prosthesis.study.runner import results_table, run_study
+from drake_prosthesis.study.spec import (balanced_latin_square, load_study_spec, object_tasks,
+                                         plan_episodes, scheme_orders)
+
+ROOT = Path(__file__).resolve().parents[1]
+FAKE = "drake_prosthesis.study.fake_episode:fake_episode"
+TINY = f"""
+name: tiny
+seed: 3
+subjects: {{count: 2, seed: 1}}
+objects: [tomato_soup_can, apple]
+approaches: [side, top]
+practice: {{enabled: false}}
+episode_function: {FAKE}
+"""
+
+
+def tiny_spec(**overrides):
+    text = TINY + "".join(f"{k}: {json.dumps(v)}\n" for k, v in overrides.items())
+    return load_study_spec(data=text)
+
+
+# ------------------------------------------------------------------------------ spec and plan
+def test_shipped_study_files_load_and_plan():
+    default = load_study_spec(ROOT / "diagrams/studies/default_study.yaml")
+    thesis = load_study_spec(ROOT / "diagrams/studies/thesis_study.yaml")
+    assert len(plan_episodes(default)) == 3 * 3 * 3  # subjects x schemes x (soup top, side, apple top)
+    assert thesis.subjects.count == 20 and len(thesis.objects) == 12
+    plan = plan_episodes(thesis)
+    grasps = [e for e in plan if not e["practice"]]
+    # 9 study objects allow top and side, bowl / lemon / apple only top: 21 grasps per scheme
+    assert len(grasps) == 20 * 3 * 21
+    assert sum(e["practice"] for e in plan) == 20 * 3
+    assert len({e["episode_id"] for e in plan}) == len(plan)
+    # every subject: three blocks, each starting with the practice object
+    s0 = [e for e in plan if e["subject"] == 0]
+    assert [e["practice"] for e in s0 if e["trial"] in (0, 22, 44)] == [True, True, True]
+
+
+def test_counterbalanced_orders_and_objects_fixed_per_subject():
+    rows = balanced_latin_square(3)
+    assert sorted(map(tuple, rows)) == sorted(__import__("itertools").permutations(range(3)))
+    for n in (3, 4):
+        sq = np.array(balanced_latin_square(n))
+        for pos in range(n):  # each condition equally often in every position
+            assert len(set(np.bincount(sq[:, pos], minlength=n))) == 1
+        follows = np.zeros((n, n), int)  # each condition follows each other equally often
+        for row in sq:
+            for a, b in zip(row, row[1:]):
+                follows[a, b] += 1
+        off = follows[~np.eye(n, dtype=bool)]
+        assert off.min() == off.max() > 0
+    spec = load_study_spec(data="subjects: {count: 6}\nobjects: [study]\n")
+    orders = scheme_orders(spec)
+    assert len({tuple(o) for o in orders}) == 6
+    plan = plan_episodes(spec)
+    for subject in range(6):
+        per_scheme = {}
+        for e in plan:
+            if e["subject"] == subject and not e["practice"]:
+                per_scheme.setdefault(e["scheme"], []).append((e["object"], e["approach"]))
+        assert len({tuple(v) for v in per_scheme.values()}) == 1  # same object order in all schemes
+    assert object_tasks(spec, 0) != object_tasks(spec, 1)  # randomized between subjects
+
+
+def test_episode_seeds_do_not_depend_on_study_size():
+    small = {e["episode_id"]: e for e in plan_episodes(tiny_spec())}
+    big = {e["episode_id"]: e for e in plan_episodes(load_study_spec(
+        data=TINY.replace("count: 2", "count: 5")))}
+    for eid, e in small.items():
+        assert big[eid]["seed"] == e["seed"]
+        assert big[eid]["subject_params"] == e["subject_params"]
+    assert len({e["seed"] for e in small.values()}) == len(small)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("subjectz: {count: 2}", "subjectz: unknown key"),
+    ("subjects: {count: two}", "subjects.count: expected an integer"),
+    ("subjects: {count: 0}", "subjects.count: must be >= 1"),
+    ("objects: [tomato_soup_can, unobtainium]", "objects[1]: unknown object 'unobtainium'"),
+    ("objects: apple", "objects: expected a list"),
+    ("schemes: [csc, xyz]", "schemes[1]: must be one of"),
+    ("approaches: [diagonal]", "approaches[0]: must be one of"),
+    ("objects: [apple]\napproaches: [side]", "objects: 'apple' allows only ['top']"),
+    ("scheme_order: alphabetical", "scheme_order: must be one of"),
+    ("practice: {object: apple}\nobjects: [apple]", "practice.object: 'apple' is one of the study's objects"),
+    ("subjects: {distribution: {height_m: [1.7, 0.1]}}", "subjects.distribution.height_m: unknown subject parameter"),
+    ("subjects: {distribution: {reaction_time_s: [0.3]}}", "subjects.distribution.reaction_time_s: expected [median"),
+    ("episode_timeout_s: -1", "episode_timeout_s: must be a positive"),
+    ("max_attempts: 0", "max_attempts: must be >= 1"),
+    ("episode_function: nocolon", "episode_function: expected 'module:function'"),
+    ("[1, 2]", "study: expected a mapping"),
+    ("name: [unclosed", "not valid YAML"),
+])
+def test_spec_errors_name_the_key(text, message):
+    with pytest.raises(UserError) as err:
+        load_study_spec(data=text)
+    assert message in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def test_spec_file_errors_name_the_file(tmp_path):
+    p = tmp_path / "bad.yaml"
+    p.write_text("contact_mode: wobbly\n")
+    with pytest.raises(UserError, match=r"bad.yaml: contact_mode: must be one of"):
+        load_study_spec(p)
+    with pytest.raises(UserError, match="study file not found"):
+        load_study_spec(tmp_path / "missing.yaml")
+
+
+# ------------------------------------------------------------------------------ results file
+def test_results_file_ignores_half_written_line_and_appends_cleanly(tmp_path):
+    store = ResultStore(tmp_path)
+    specs = plan_episodes(tiny_spec())[:3]
+    with store:
+        store.append(make_record(specs[0], {"success": True}, None, 0.1))
+    with open(store.path, "ab") as f:  # a crash in the middle of a write
+        f.write(b'{"episode_id": "s000-csc-apple-top", "status": "o')
+    read = read_records(store.path)
+    assert list(read.records) == [specs[0]["episode_id"]] and read.skipped_lines == 1
+    with store:  # re-opening cuts the torn line, the next record starts on a fresh line
+        store.append(make_record(specs[1], {"success": False}, None, 0.1))
+        store.append(make_record(specs[2], None, "RuntimeError: boom", 0.1))
+    read = read_records(store.path)
+    assert read.skipped_lines == 0
+    assert list(read.records) == [s["episode_id"] for s in specs]
+    assert read.finished == {specs[0]["episode_id"], specs[1]["episode_id"]}  # errors are not finished
+    lines = store.path.read_bytes().splitlines()
+    assert len(lines) == 3 and all(json.loads(x) for x in lines)
+
+
+def test_resume_skips_finished_and_retries_errors(tmp_path):
+    spec = tiny_spec()
+    first = run_study(spec, tmp_path, executor=InlineExecutor(), progress=False, limit=5)
+    assert (first.ran, first.skipped, first.planned) == (5, 0, 18)
+    # corrupt one finished record into an error: it is run again on resume
+    lines = (tmp_path / "episodes.jsonl").read_text().splitlines()
+    rec = json.loads(lines[0])
+    rec.update(status="error", metrics=None, error="RuntimeError: simulated crash")
+    (tmp_path / "episodes.jsonl").write_text("\n".join(lines + [json.dumps(rec)]) + "\n")
+    second = run_study(spec, tmp_path, executor=InlineExecutor(), progress=False)
+    assert (second.skipped, second.ran) == (4, 14)
+    assert len(results_table(tmp_path)) == 18
+    again = run_study(spec, tmp_path, executor=InlineExecutor(), progress=False)
+    assert again.ran == 0 and again.skipped == 18
+
+
+def test_resume_refuses_a_different_study(tmp_path):
+    run_study(tiny_spec(), tmp_path, executor=InlineExecutor(), progress=False, limit=1)
+    with pytest.raises(UserError, match="holds results of a different study .*max_attempts"):
+        run_study(tiny_spec(max_attempts=1), tmp_path, executor=InlineExecutor(), progress=False)
+
+
+def test_episode_exception_becomes_error_record():
+    spec = plan_episodes(tiny_spec())[0]
+    bad = dict(spec, scheme="nonexistent")  # the fake episode raises KeyError
+    rec = run_one(FAKE, bad)
+    assert rec["status"] == "error" and "KeyError" in rec["error"] and rec["metrics"] is None
+    ok = run_one(FAKE, spec)
+    assert ok["status"] == "ok" and set(ok["metrics"]) >= {"success", "attempts", "emg_commands"}
+
+
+# ------------------------------------------------------------------------------ executors
+def test_tiny_study_same_table_inline_and_two_local_workers(tmp_path):
+    spec = tiny_spec()
+    run_study(spec, tmp_path / "inline", executor=InlineExecutor(), progress=False)
+    run = run_study(spec, tmp_path / "local2", executor=LocalExecutor(workers=2), progress=False)
+    assert run.ran == 18 and run.errors == 0
+    a, b = results_table(tmp_path / "inline"), results_table(tmp_path / "local2")
+    assert len(a) == 2 * 3 * 3  # 2 subjects x 3 schemes x (soup can side, top; apple top)
+    assert a == b
+    workers = {json.loads(x)["worker"] for x in (tmp_path / "local2/episodes.jsonl").read_text().splitlines()}
+    assert len(workers) == 2  # really ran in two processes
+
+
+def test_local_and_ray_give_the_same_table(tmp_path):
+    pytest.importorskip("ray")
+    from drake_prosthesis.study.executors import RayExecutor
+
+    spec = tiny_spec()
+    run_study(spec, tmp_path / "local", executor=LocalExecutor(workers=2), progress=False)
+    ray_ex = RayExecutor(workers=2)
+    try:
+        run = run_study(spec, tmp_path / "ray", executor=ray_ex, progress=False)
+    finally:
+        ray_ex.close()
+    assert run.executor == "ray" and run.ran == 18
+    assert results_table(tmp_path / "local") == results_table(tmp_path / "ray")
+
+
+def test_killed_study_resumes_to_the_same_table(tmp_path):
+    spec_file = tmp_path / "tiny.yaml"
+    spec_file.write_text(TINY)
+    whole, part = tmp_path / "whole", tmp_path / "part"
+    assert main(["study", "run", str(spec_file), "--out", str(whole), "--workers", "0",
+                 "--quiet", "--no-report"]) == 0
+    env = dict(os.environ, DRAKE_PROSTHESIS_FAKE_EPISODE_S="0.15")
+    cmd = [sys.executable, "-m", "drake_prosthesis.cli", "study", "run", str(spec_file), "--out",
+           str(part), "--workers", "1", "--quiet", "--no-report"]
+    proc = subprocess.Popen(cmd, env=env, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    results = part / "episodes.jsonl"
+    deadline = time.monotonic() + 60
+    try:
+        while time.monotonic() < deadline:
+            if results.exists() and len(results.read_bytes().splitlines()) >= 4:
+                break
+            time.sleep(0.05)
+        else:
+            pytest.fail("the study subprocess wrote no results")
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)  # the runner and its worker process
+        proc.wait()
+    n_done = len(read_records(results).finished)
+    assert 4 <= n_done < 18
+    with open(results, "ab") as f:  # and a torn last line, as a crash mid-write leaves
+        f.write(b'{"episode_id": "s001-sap-apple-top", "sta')
+    assert main(["study", "run", str(spec_file), "--out", str(part), "--workers", "2",
+                 "--quiet", "--no-report"]) == 0
+    assert results_table(part) == results_table(whole)
+    assert len(read_records(results).records) == 18
+
+
+# ------------------------------------------------------------------------------ analysis, report
+def _rows(values: dict) -> list[dict]:
+    """Rows with grasp time ``values[scheme][subject]`` (one episode each)."""
+    rows = []
+    for scheme, per_subject in values.items():
+        for subj, t in enumerate(per_subject):
+            rows.append(dict(subject=subj, scheme=scheme, object="apple", approach="top", success=True,
+                             attempts=1, grasp_time_s=t, emg_commands=10 if scheme == "csc" else 2,
+                             integrated_emg_mVs=2.0 if scheme == "csc" else 1.0))
+    return rows
+
+
+def test_friedman_and_workload_proxy():
+    from scipy.stats import friedmanchisquare
+
+    values = {"csc": [9.0, 10.0, 12.0, 11.0], "sac": [7.0, 8.0, 9.5, 8.0], "sap": [8.0, 7.5, 10.0, 9.0]}
+    rows = _rows(values)
+    f = friedman(rows, "grasp_time_s", ["csc", "sac", "sap"])
+    expect = friedmanchisquare(*values.values())
+    assert f["n_subjects"] == 4 and f["p_value"] == pytest.approx(expect.pvalue)
+    assert "skipped" in friedman(rows, "grasp_time_s", ["csc", "sac"])
+    add_workload_proxy(rows)
+    w = {r["scheme"]: r["workload_proxy"] for r in rows}
+    assert w["csc"] == pytest.approx(100.0)
+    assert w["sac"] == pytest.approx(50 * (2 / 10 + 1 / 2))
+    summary = analyze(rows)
+    assert summary["per_scheme"]["csc"]["grasp_time_s"]["median"] == pytest.approx(10.5)
+    assert summary["reduction_vs_csc_pct"]["workload_proxy"]["sac"] == pytest.approx(65.0)
+
+
+def test_failed_grasps_are_excluded_from_grasp_time():
+    rows = _rows({"csc": [5.0, 20.0], "sac": [5.0, 6.0], "sap": [5.0, 6.0]})
+    rows[1].update(success=False, attempts=2)  # csc, subject 1 failed twice
+    s = analyze(rows)
+    assert s["per_scheme"]["csc"]["grasp_time_s"]["n"] == 1
+    assert s["per_scheme"]["csc"]["success_rate"] == 0.5
+    assert s["attempts_per_object"]["apple/top"]["csc"] == {"mean": 1.5, "failed": 1, "n": 2}
+
+
+def test_report_from_cli(tmp_path, capsys):
+    spec_file = tmp_path / "tiny.yaml"
+    spec_file.write_text(TINY)
+    out = tmp_path / "res"
+    assert main(["study", "run", str(spec_file), "--out", str(out), "--workers", "0", "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    assert "18 run (0 errors)" in printed and "report:" in printed
+    for name in ("report.md", "summary.json", "episodes.csv", "fig_effort.png", "fig_grasp_time.png",
+                 "fig_attempts.png"):
+        assert (out / name).stat().st_size > 0, name
+    md = (out / "report.md").read_text()
+    assert "simulated" in md.lower() and "fake episode" in md
+    assert f"{THESIS_5_4_2['median_grasp_time_s']['csc']:g} s" in md and "203.7 mV" in md
+    assert "not NASA-TLX" in md
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["simulated"] is True and summary["episodes"] == 18
+    assert set(summary["per_scheme"]) == {"csc", "sac", "sap"}
+    assert len((out / "episodes.csv").read_text().splitlines()) == 19
+    # report again from the folder alone
+    assert main(["study", "report", str(out), "--no-plots"]) == 0
+
+
+def test_cli_errors_are_one_line(tmp_path, capsys):
+    assert main(["study", "report", str(tmp_path / "nothing")]) == 2
+    assert main(["study", "run", str(tmp_path / "missing.yaml")]) == 2
+    (tmp_path / "empty").mkdir()
+    assert main(["study", "report", str(tmp_path / "empty")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 3 and all(line.startswith("drake-prosthesis: error:") for line in err)
+
+
+# ------------------------------------------------------------------------------ real episode
+@pytest.mark.slow
+def test_real_episodes_study_end_to_end(tmp_path):
+    """One subject, one object, the three schemes in the closed-loop simulation (~1 min)."""
+    spec = load_study_spec(data="name: real\nsubjects: {count: 1}\nobjects: [tomato_soup_can]\n"
+                                "approaches: [side]\npractice: {enabled: false}\n")
+    run = run_study(spec, tmp_path, executor=LocalExecutor(workers=2), progress=False)
+    assert run.ran == 3 and run.errors == 0
+    rows = results_table(tmp_path)
+    assert {r["scheme"] for r in rows} == {"csc", "sac", "sap"}
+    for r in rows:
+        assert 1 <= r["attempts"] <= 2 and r["emg_commands"] >= 1 and r["integrated_emg_mVs"] > 0
+    from drake_prosthesis.study.report import write_report
+
+    assert "SAC simulated" in write_report(tmp_path).read_text()
