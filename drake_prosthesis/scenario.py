@@ -278,6 +278,11 @@ def load_scenario(path: str | Path | None = None, data: str | None = None) -> Sc
     return validate_scenario(scenario)
 
 
+def scripted_scenario_path() -> Path:
+    """``diagrams/scripted_grasp.yaml``: the scripted-forearm grasp of the simulation core."""
+    return default_scenario_path().parent / "scripted_grasp.yaml"
+
+
 def default_scenario_path() -> Path:
     from drake_prosthesis.systems.hand_model import models_dir
 

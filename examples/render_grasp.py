@@ -14,7 +14,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.sensors import CameraInfo
 
-from drake_prosthesis.scenario import default_scenario_path, load_scenario
+from drake_prosthesis.scenario import scripted_scenario_path, load_scenario
 from drake_prosthesis.simulate import build_scripted_diagram, set_initial_state
 
 
@@ -28,7 +28,7 @@ def look_at(eye, target) -> RigidTransform:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("scenario", nargs="?", default=str(default_scenario_path()))
+    ap.add_argument("scenario", nargs="?", default=str(scripted_scenario_path()))
     ap.add_argument("--times", nargs="+", type=float, default=[0.2, 2.6, 7.5])
     ap.add_argument("--out", default="grasp.png")
     args = ap.parse_args()
