@@ -44,7 +44,11 @@ class ForearmScript:
     standoff: float = 0.10
     """Start distance from the grasp pose along the palm normal, m."""
     clearance: float = 0.003
-    """Gap between the palm and the object at the grasp pose, m."""
+    """Side grasps: gap between the palm and the object at the grasp pose, m."""
+    top_clearance: float = 0.03
+    """Top grasps: height of the palm above the object's top at the grasp, m. The fingers need
+    this room to curl around the rim instead of pressing on the top (measured: 3 mm left the can
+    slipping 7-22 mm while lifting, 30 mm held it without slip)."""
     grasp_height: Optional[float] = None
     """Side grasps: height above the table of the grasp point, m (default min(0.6 h, h - 0.035))."""
     start_delay: float = 0.2
@@ -169,7 +173,8 @@ def validate_scenario(s: Scenario) -> Scenario:
     if s.time_step is not None and not (0 < s.time_step <= 0.01):
         raise UserError(f"time_step: must be in (0, 0.01] s, got {s.time_step}")
     for name in ("start_delay", "reach_duration", "close_duration", "lift_duration",
-                 "hold_duration", "rotate_duration", "hold_after_rotate", "standoff", "clearance"):
+                 "hold_duration", "rotate_duration", "hold_after_rotate", "standoff", "clearance",
+                 "top_clearance"):
         v = getattr(s.forearm, name)
         if not (math.isfinite(v) and v >= 0):
             raise UserError(f"forearm.{name}: must be a non-negative number, got {v}")

@@ -85,7 +85,7 @@ class ForearmPlan:
 
 
 def palm_grasp_pose(approach: str, obj_center, obj_yaw: float, spec, dims, clearance: float,
-                    grasp_height: float | None) -> RigidTransform:
+                    grasp_height: float | None, top_clearance: float = 0.03) -> RigidTransform:
     """World pose of the palm so that ``grasp_center`` faces the object at the grasp."""
     from drake_prosthesis.systems.hand_model import HandDimensions
 
@@ -104,7 +104,7 @@ def palm_grasp_pose(approach: str, obj_center, obj_yaw: float, spec, dims, clear
         # palm facing down, fingers along +x_W.
         R = Rz @ RotationMatrix.MakeXRotation(math.pi)
         target = center + np.array([0, 0, spec.height / 2])
-        depth = clearance
+        depth = top_clearance
     p_palm = target - R.multiply(g + np.array([0, 0, depth]))
     return RigidTransform(R, p_palm)
 
@@ -119,7 +119,8 @@ def scripted_forearm(script, placement, spec, dims, dt: float = 0.01) -> Forearm
     """Reach - wait - lift - hold - rotate - hold, minimum-jerk segments, sampled every ``dt``."""
     yaw = math.radians(placement.yaw_deg)
     center = np.array([placement.x, placement.y, spec.height / 2])
-    X_WP = palm_grasp_pose(script.approach, center, yaw, spec, dims, script.clearance, script.grasp_height)
+    X_WP = palm_grasp_pose(script.approach, center, yaw, spec, dims, script.clearance, script.grasp_height,
+                           script.top_clearance)
     q_grasp = mount_positions(X_WP)  # wrist at 0: the shaft frame equals the palm frame
     normal = X_WP.rotation().col(2)
     q_start = q_grasp.copy()
