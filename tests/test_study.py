@@ -193,6 +193,9 @@ def test_tiny_study_same_table_inline_and_two_local_workers(tmp_path):
     assert a == b
     workers = {json.loads(x)["worker"] for x in (tmp_path / "local2/episodes.jsonl").read_text().splitlines()}
     assert len(workers) == 2  # really ran in two processes
+    run_study(spec, tmp_path / "fresh", executor=LocalExecutor(workers=2, fresh_process=True), progress=False)
+    workers = {json.loads(x)["worker"] for x in (tmp_path / "fresh/episodes.jsonl").read_text().splitlines()}
+    assert len(workers) == 18 and results_table(tmp_path / "fresh") == a  # one process per episode
 
 
 def test_local_and_ray_give_the_same_table(tmp_path):

@@ -5,6 +5,11 @@ every worker builds its own Drake diagram, nothing of Drake crosses a process bo
 episode is a pure function of its spec (its seed is in the spec), so the results are the same
 whichever executor runs it and however many workers there are; only the order in which they
 finish, their wall time and the worker's name differ.
+
+Workers are reused for many episodes (the episode builds everything it needs and was checked
+to give the same result whatever ran before it in the process); ``fresh_process=True`` runs
+every episode in a new process (``max_tasks_per_child=1``, Ray ``max_calls=1``), which guards
+against state leaking between episodes at the cost of a start-up (about 2 s) per episode.
 """
 
 from __future__ import annotations
@@ -96,17 +101,21 @@ class LocalExecutor:
     start_method : str
         ``spawn`` (default) or ``forkserver``; never ``fork``, whose copies of a process with
         Drake and thread pools loaded are not safe.
+    fresh_process : bool
+        Run every episode in a new process (see the module docstring).
     """
 
     name = "local"
 
-    def __init__(self, workers: int | None = None, start_method: str = "spawn"):
+    def __init__(self, workers: int | None = None, start_method: str = "spawn",
+                 fresh_process: bool = False):
         if start_method not in ("spawn", "forkserver"):
             raise UserError(f"start_method: must be 'spawn' or 'forkserver', got {start_method!r}")
         self.workers = int(workers or os.cpu_count() or 1)
         if self.workers < 1:
             raise UserError(f"--workers: must be >= 1, got {workers}")
         self.start_method = start_method
+        self.fresh_process = bool(fresh_process)
         self._pool: ProcessPoolExecutor | None = None
 
     def map_unordered(self, episode_fn: EpisodeRef, specs: Iterable[dict]) -> Iterator[dict]:
@@ -114,7 +123,8 @@ class LocalExecutor:
         if not specs:
             return
         ctx = multiprocessing.get_context(self.start_method)
-        self._pool = ProcessPoolExecutor(max_workers=min(self.workers, len(specs)), mp_context=ctx)
+        self._pool = ProcessPoolExecutor(max_workers=min(self.workers, len(specs)), mp_context=ctx,
+                                         max_tasks_per_child=1 if self.fresh_process else None)
         # Keep at most 2 per worker in flight so an interrupt loses little queued work.
         pending, it = set(), iter(specs)
         try:
@@ -149,11 +159,14 @@ class RayExecutor:
         instance with ``workers`` CPUs.
     workers : int, optional
         CPUs of the local instance (ignored with ``address``); default every core.
+    fresh_process : bool
+        A new worker process per episode (Ray ``max_calls=1``; see the module docstring).
     """
 
     name = "ray"
 
-    def __init__(self, address: str | None = None, workers: int | None = None):
+    def __init__(self, address: str | None = None, workers: int | None = None,
+                 fresh_process: bool = False):
         try:
             import ray
         except ImportError:
@@ -168,7 +181,7 @@ class RayExecutor:
                 ray.init(num_cpus=int(workers or os.cpu_count() or 1), **kwargs)
             self._started = True
         self.workers = int(ray.cluster_resources().get("CPU", 1))
-        self._remote = ray.remote(num_cpus=1)(run_one)
+        self._remote = ray.remote(num_cpus=1, max_calls=1 if fresh_process else 0)(run_one)
 
     def map_unordered(self, episode_fn: EpisodeRef, specs: Iterable[dict]) -> Iterator[dict]:
         ray = self._ray
@@ -195,13 +208,13 @@ class RayExecutor:
 
 
 def make_executor(workers: int | None = None, ray_address: str | None = None,
-                  use_ray: bool = False):
+                  use_ray: bool = False, fresh_process: bool = False):
     """The executor the command line asks for: Ray if an address (or ``use_ray``), else local.
 
-    ``workers=0`` runs inline in this process.
+    ``workers=0`` runs inline in this process .
     """
     if ray_address or use_ray:
-        return RayExecutor(address=ray_address, workers=workers)
+        return RayExecutor(address=ray_address, workers=workers, fresh_process=fresh_process)
     if workers == 0:
         return InlineExecutor()
-    return LocalExecutor(workers=workers)
+    return LocalExecutor(workers=workers, fresh_process=fresh_process)

@@ -251,7 +251,10 @@ def write_report(folder: str | Path, plots: bool = True) -> Path:
         planned = sum(1 for e in plan_episodes(study_spec_from_dict(study)) if not e["practice"])
     except UserError:
         pass
-    figures = plot_figures(summary, folder, study.get("name", "study")) if plots else []
+    title = study.get("name", "study")
+    if "fake_episode" in str(study.get("episode_function", "")):
+        title += " [FAKE episodes]"
+    figures = plot_figures(summary, folder, title) if plots else []
     md = render_markdown(summary, study, figures, read.skipped_lines, errors, planned)
     (folder / "report.md").write_text(md + "\n")
     with open(folder / "episodes.csv", "w", newline="") as f:

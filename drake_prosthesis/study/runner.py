@@ -96,11 +96,16 @@ def run_study(spec: StudySpec, out: str | Path, episode_fn: EpisodeRef | None = 
     return StudyRun(folder=Path(out), planned=len(plan), skipped=skipped, ran=ran, errors=errors, executor=name, workers=n_workers)
 
 
+_NOT_IN_TABLE = {"wall_time_s", "build_time_s", "real_time_factor"}
+"""Metrics that measure the machine, not the episode."""
+
+
 def results_table(out: str | Path, include_practice: bool = False) -> list[dict]:
     """The finished episodes of a results folder as rows, sorted by episode id.
 
-    Only what an episode's spec determines: no wall time, worker or finish time, so two runs
-    of the same study give equal tables whatever executor, worker count or interruptions.
+    Only what an episode's spec determines -- the scalar metrics without wall time, worker or
+    finish time (per-trial details stay in ``episodes.jsonl``) -- so two runs of the same study
+    give equal tables whatever executor, worker count or interruptions.
     """
     store = ResultStore(out)
     rows = []
@@ -114,9 +119,8 @@ def results_table(out: str | Path, include_practice: bool = False) -> list[dict]
             continue
         row = {k: s[k] for k in ("episode_id", "subject", "scheme", "object", "approach",
                                  "practice", "block", "trial", "seed")}
-        metrics = dict(rec["metrics"])
-        metrics.pop("wall_time_s", None)
-        row.update(metrics)
+        row.update({k: v for k, v in rec["metrics"].items()
+                    if k not in _NOT_IN_TABLE and not isinstance(v, (dict, list))})
         rows.append(row)
     return rows
 

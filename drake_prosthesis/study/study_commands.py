@@ -28,6 +28,9 @@ def register_study(subparsers) -> argparse.ArgumentParser:
     r.add_argument("--ray-address", default=None,
                    help="run on this Ray cluster (e.g. auto, ray://head:10001) instead of local processes")
     r.add_argument("--ray", action="store_true", help="run on a local Ray instance")
+    r.add_argument("--fresh-process", action="store_true",
+                   help="start a new worker process for every episode (guards against state leaking "
+                        "between episodes; ~2 s start-up each)")
     r.add_argument("--limit", type=int, default=None, help="run at most this many episodes, then stop")
     r.add_argument("--no-report", action="store_true", help="do not write the report at the end")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -58,7 +61,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.ray_address or args.ray:
         from drake_prosthesis.study.executors import RayExecutor
 
-        executor = RayExecutor(address=args.ray_address, workers=args.workers)
+        executor = RayExecutor(address=args.ray_address, workers=args.workers,
+                               fresh_process=args.fresh_process)
+    elif args.workers != 0:
+        from drake_prosthesis.study.executors import LocalExecutor
+
+        executor = LocalExecutor(workers=args.workers, fresh_process=args.fresh_process)
     try:
         run = run_study(spec, out, executor=executor, workers=args.workers, progress=not args.quiet,
                         limit=args.limit)
