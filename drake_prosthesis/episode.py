@@ -155,7 +155,7 @@ def _grasp_poses(scenario: Scenario, station: Station):
     center = np.array([o.x, o.y, spec.height / 2])
     X = palm_grasp_pose(ep.approach, center, math.radians(o.yaw_deg), spec, station.dims,
                         scenario.forearm.clearance, scenario.forearm.grasp_height,
-                        scenario.forearm.top_clearance)
+                        scenario.forearm.top_clearance, math.radians(scenario.forearm.hand_yaw_deg))
     grasp_q = mount_positions(X)
     start_q = grasp_q.copy()
     start_q[:3] -= START_BACKOFF_M * X.rotation().col(2)

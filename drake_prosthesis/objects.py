@@ -117,10 +117,10 @@ OBJECTS: dict[str, ObjectSpec] = {
     for s in [
         _spec("tomato_soup_can", "cylinder", [_cyl(0.066, 0.101)], 0.349, 0.101, 0.066, "YCB 005", rgba=(0.75, 0.1, 0.1, 1)),
         _spec("tuna_fish_can", "disk", [_cyl(0.085, 0.033)], 0.171, 0.033, 0.085, "YCB 007", rgba=(0.7, 0.7, 0.75, 1)),
-        _spec("potted_meat_can", "box", [_box(0.050, 0.097, 0.082)], 0.370, 0.082, 0.050, "YCB 010", rgba=(0.2, 0.3, 0.7, 1)),
+        _spec("potted_meat_can", "box", [_box(0.097, 0.050, 0.082)], 0.370, 0.082, 0.050, "YCB 010", rgba=(0.2, 0.3, 0.7, 1)),
         _spec("chips_can", "cylinder", [_cyl(0.075, 0.250)], 0.205, 0.250, 0.075, "YCB 001", rgba=(0.9, 0.7, 0.1, 1)),
         _spec("coffee_can", "cylinder", [_cyl(0.102, 0.139)], 0.414, 0.139, 0.102, "YCB 002", rgba=(0.3, 0.2, 0.1, 1)),
-        _spec("mustard_bottle", "box", [_box(0.050, 0.085, 0.175)], 0.603, 0.175, 0.050, "YCB 006", rgba=(0.95, 0.85, 0.1, 1)),
+        _spec("mustard_bottle", "box", [_box(0.085, 0.050, 0.175)], 0.603, 0.175, 0.050, "YCB 006", rgba=(0.95, 0.85, 0.1, 1)),
         _spec("banana", "thin", _banana_parts(0.190, 0.036), 0.066, 0.036, 0.036, "YCB 011", rgba=(0.95, 0.9, 0.2, 1)),
         _spec("strawberry", "sphere", [Part("ellipsoid", (0.0219, 0.0219, 0.0275))], 0.018, 0.055, 0.0438, "approx.", True, (0.85, 0.1, 0.15, 1)),
         _spec("lemon", "sphere", [Part("ellipsoid", (0.027, 0.027, 0.034))], 0.029, 0.068, 0.054, "approx.", True, (0.95, 0.9, 0.2, 1)),
@@ -166,6 +166,33 @@ OBJECTS: dict[str, ObjectSpec] = {
         _spec("toy_block", "box", [_box(0.030, 0.030, 0.030)], 0.025, 0.030, 0.030, "approx. (synthetic study)", True, (0.9, 0.2, 0.2, 1)),
     ]
 }
+
+
+def support_distance(spec: ObjectSpec, direction) -> float:
+    """max over the object's points p of direction . p (object frame, m): how far the object
+    reaches along the unit vector ``direction`` from its frame origin."""
+    import numpy as np
+    from pydrake.math import RollPitchYaw
+
+    d = np.asarray(direction, dtype=float)
+    d = d / np.linalg.norm(d)
+    best = -np.inf
+    for p in spec.parts:
+        R = RollPitchYaw(*p.rpy).ToRotationMatrix().matrix()
+        u = R.T @ d  # direction in the part frame
+        if p.kind == "box":
+            h = 0.5 * float(np.abs(u) @ np.asarray(p.size))
+        elif p.kind in ("cylinder", "capsule"):
+            r, length = p.size
+            h = r * float(np.sqrt(max(0.0, 1.0 - u[2] ** 2))) + abs(u[2]) * length / 2
+            if p.kind == "capsule":
+                h = r + abs(u[2]) * length / 2
+        elif p.kind == "sphere":
+            h = p.size[0]
+        else:  # ellipsoid
+            h = float(np.sqrt(np.sum((np.asarray(p.size) * u) ** 2)))
+        best = max(best, float(d @ np.asarray(p.xyz)) + h)
+    return best
 
 
 def get_object(name: str) -> ObjectSpec:

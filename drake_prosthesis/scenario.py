@@ -49,6 +49,9 @@ class ForearmScript:
     """Top grasps: height of the palm above the object's top at the grasp, m. The fingers need
     this room to curl around the rim instead of pressing on the top (measured: 3 mm left the can
     slipping 7-22 mm while lifting, 30 mm held it without slip)."""
+    hand_yaw_deg: float = 0.0
+    """Rotation of the hand about the vertical relative to the object's yaw, degrees (e.g. 90 for
+    a top grasp across an object lying on the table)."""
     grasp_height: Optional[float] = None
     """Side grasps: height above the table of the grasp point, m (default min(0.6 h, h - 0.035))."""
     start_delay: float = 0.2

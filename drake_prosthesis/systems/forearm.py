@@ -85,13 +85,20 @@ class ForearmPlan:
 
 
 def palm_grasp_pose(approach: str, obj_center, obj_yaw: float, spec, dims, clearance: float,
-                    grasp_height: float | None, top_clearance: float = 0.03) -> RigidTransform:
-    """World pose of the palm so that ``grasp_center`` faces the object at the grasp."""
-    from drake_prosthesis.systems.hand_model import HandDimensions
+                    grasp_height: float | None, top_clearance: float = 0.03,
+                    hand_yaw: float = 0.0) -> RigidTransform:
+    """World pose of the palm so that ``grasp_center`` faces the object at the grasp.
+
+    ``hand_yaw`` (rad) turns the hand about the vertical relative to the object (e.g. pi/2 for a
+    top grasp across a banana lying on the table). Side grasps stop the palm ``clearance`` from
+    the object's surface along the palm normal, whatever the object's shape and orientation.
+    """
+    from drake_prosthesis.objects import support_distance
 
     # grasp_center in the palm frame (kept in sync with hand_model's SDF frame)
     g = np.array([0.325 * dims.hand_length, -0.07 * dims.hand_breadth, dims.palm_thickness / 2])
-    Rz = RotationMatrix.MakeZRotation(obj_yaw)
+    Rz = RotationMatrix.MakeZRotation(obj_yaw + hand_yaw)
+    R_WO = RotationMatrix.MakeZRotation(obj_yaw)
     center = np.asarray(obj_center, dtype=float)
     if approach == "side":
         # palm normal (+z_P) along +y_W, fingers along +x_W, thumb (-y_P) up.
@@ -99,7 +106,8 @@ def palm_grasp_pose(approach: str, obj_center, obj_yaw: float, spec, dims, clear
         h = spec.height
         zg = grasp_height if grasp_height is not None else min(0.6 * h, h - 0.035)
         target = center + np.array([0, 0, zg - h / 2])
-        depth = spec.grasp_diameter / 2 + clearance
+        normal_W = R.col(2)
+        depth = support_distance(spec, R_WO.inverse().multiply(-normal_W)) + clearance
     else:
         # palm facing down, fingers along +x_W.
         R = Rz @ RotationMatrix.MakeXRotation(math.pi)
@@ -120,7 +128,7 @@ def scripted_forearm(script, placement, spec, dims, dt: float = 0.01) -> Forearm
     yaw = math.radians(placement.yaw_deg)
     center = np.array([placement.x, placement.y, spec.height / 2])
     X_WP = palm_grasp_pose(script.approach, center, yaw, spec, dims, script.clearance, script.grasp_height,
-                           script.top_clearance)
+                           script.top_clearance, math.radians(script.hand_yaw_deg))
     q_grasp = mount_positions(X_WP)  # wrist at 0: the shaft frame equals the palm frame
     normal = X_WP.rotation().col(2)
     q_start = q_grasp.copy()
