@@ -12,7 +12,7 @@ from drake_prosthesis.errors import UserError
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "simulate",
-        help="run one scenario (default: the soup-can grasp) and write report.json + plots",
+        help="run one scenario (default: the SAC soup-can episode) and write report.json + plots",
         description="Simulate one scenario file from diagrams/ and write report.json and PNG plots.",
     )
     p.add_argument("scenario", nargs="?", help="scenario YAML (default: diagrams/default.yaml)")
