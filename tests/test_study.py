@@ -182,6 +182,14 @@ def test_episode_exception_becomes_error_record():
     assert ok["status"] == "ok" and set(ok["metrics"]) >= {"success", "attempts", "emg_commands"}
 
 
+def test_real_episode_refuses_population_overrides_before_running(tmp_path):
+    spec = load_study_spec(data="subjects: {distribution: {reaction_time_s: [0.5, 0.1]}}\n"
+                                "practice: {enabled: false}\n")
+    with pytest.raises(UserError, match="subjects.distribution: the closed-loop episode"):
+        run_study(spec, tmp_path, executor=InlineExecutor(), progress=False)
+    assert not (tmp_path / "episodes.jsonl").exists()
+
+
 # ------------------------------------------------------------------------------ executors
 def test_tiny_study_same_table_inline_and_two_local_workers(tmp_path):
     spec = tiny_spec()
@@ -319,12 +327,15 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
 # ------------------------------------------------------------------------------ real episode
 @pytest.mark.slow
 def test_real_episodes_study_end_to_end(tmp_path):
-    """One subject, one object, the three schemes in the closed-loop simulation (~1 min)."""
+    """One subject, one object, the three schemes in the closed-loop simulation (~2 min)."""
     spec = load_study_spec(data="name: real\nsubjects: {count: 1}\nobjects: [tomato_soup_can]\n"
                                 "approaches: [side]\npractice: {enabled: false}\n")
     run = run_study(spec, tmp_path, executor=LocalExecutor(workers=2), progress=False)
     assert run.ran == 3 and run.errors == 0
     rows = results_table(tmp_path)
+    # the same episodes one after the other in this process: the same table
+    run_study(spec, tmp_path / "inline", executor=InlineExecutor(), progress=False)
+    assert results_table(tmp_path / "inline") == rows
     assert {r["scheme"] for r in rows} == {"csc", "sac", "sap"}
     for r in rows:
         assert 1 <= r["attempts"] <= 2 and r["emg_commands"] >= 1 and r["integrated_emg_mVs"] > 0

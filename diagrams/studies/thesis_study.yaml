@@ -22,3 +22,8 @@ max_attempts: 2
 contact_mode: fast
 episode_timeout_s: 30.0
 recognizer_accuracy: 1.0
+episode_options:
+  # CSC: the user holds the forearm 20 deg off the grasp orientation and turns the hand back in
+  # wrist mode (two co-contraction mode switches), as the thesis' CSC grasps need wrist rotation
+  # and finger closing in sequence; SAC/SAP compensate the wrist themselves.
+  csc_forearm_roll_deg: 20.0

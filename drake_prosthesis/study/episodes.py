@@ -7,7 +7,7 @@ plus each trial's details. All subjects are synthetic virtual subjects.
 
 The closed-loop episode draws its subject from the default population by (seed, index), so a
 study with ``subjects.distribution`` overrides cannot run on it yet; this function then raises
-an error rather than silently using other subjects.
+an error (before the study starts) rather than silently using other subjects.
 """
 
 from __future__ import annotations
@@ -60,3 +60,7 @@ def run_study_episode(spec: dict) -> dict:
     out["emg_commands_successful_attempt"] = report.get("emg_commands_successful_attempt")
     out["trials"] = [{k: v for k, v in t.items() if k != "user_actions_s"} for t in report.get("trials", [])]
     return out
+
+
+# The runner checks every planned episode with this before starting workers (fail fast).
+run_study_episode.validate_episode_spec = to_episode_spec

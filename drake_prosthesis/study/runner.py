@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from drake_prosthesis.errors import UserError
-from drake_prosthesis.study.executors import EpisodeRef, make_executor
+from drake_prosthesis.study.executors import EpisodeRef, make_executor, resolve_episode_function
 from drake_prosthesis.study.results import ResultStore
 from drake_prosthesis.study.spec import StudySpec, plan_episodes, study_spec_to_dict
 
@@ -63,6 +63,10 @@ def run_study(spec: StudySpec, out: str | Path, episode_fn: EpisodeRef | None = 
     skipped = len(plan) - len(todo)
     if limit is not None:
         todo = todo[: max(0, int(limit))]
+    check = getattr(resolve_episode_function(episode_fn), "validate_episode_spec", None)
+    if check is not None:  # the episode function's own check of its input, before any worker starts
+        for e in todo:
+            check(e)
     own = executor is None
     if own and todo:
         executor = make_executor(workers=workers, ray_address=ray_address)
