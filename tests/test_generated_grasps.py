@@ -42,7 +42,33 @@ def test_plan_is_seeded_per_grasp_and_applies_margin():
     assert side.forearm.approach == "side" and side.forearm.hold_duration == 3.0
     assert 0.03 < side.forearm.grasp_height < 0.101 - 0.015
     spoon = gg.plan_grasps(model, gg.evaluation_objects(["cylindrical"], ["spoon"]), cfg)[0]
-    assert gg.grasp_scenario(spoon, cfg).forearm.approach == "top"  # lying on the table
+    top = gg.grasp_scenario(spoon, cfg).forearm
+    assert top.approach == "top"  # lying on the table
+    assert top.hand_yaw_deg == 90.0  # the spoon lies along x: fingers across it
+    assert top.top_clearance == gg.TOP_CLEARANCE_M["cylindrical"]
+
+
+def test_hand_placement_follows_the_object_shape():
+    # elongated objects: the thumb-finger opposition runs across their narrow side
+    assert gg.hand_placement("banana", "cylindrical")["hand_yaw_deg"] == 90.0
+    assert gg.hand_placement("hammer", "cylindrical")["hand_yaw_deg"] == 90.0
+    assert gg.hand_placement("marker", "cylindrical")["hand_yaw_deg"] == 0.0  # lies along y
+    assert gg.hand_placement("green_soup", "pinch")["hand_yaw_deg"] == 90.0  # thin along y
+    # round objects keep the hand as it is; a mug's handle does not turn it
+    assert gg.hand_placement("tuna_fish_can", "disk")["hand_yaw_deg"] == 0.0
+    assert gg.hand_placement("mug", "disk")["hand_yaw_deg"] == 0.0
+    # upright objects take cylinder grasps from the side, everything else from the top
+    assert gg.hand_placement("chips_can", "cylindrical")["approach"] == "side"
+    assert gg.hand_placement("chips_can", "disk")["approach"] == "top"
+    apple = gg.hand_placement("apple", "spherical")
+    assert apple["approach"] == "top" and apple["top_clearance_m"] == gg.PALM_ON_TOP_M
+    # disks thinner than a fingertip radius lie flat: flagged, still executed
+    assert "lies flat" in gg.hand_placement("cd", "disk")["expected_failure"]
+    assert "lies flat" in gg.hand_placement("coaster", "disk")["expected_failure"]
+    assert gg.hand_placement("tuna_fish_can", "disk")["expected_failure"] is None
+    for o in gg.evaluation_objects():  # every evaluation object gets a placement
+        p = gg.hand_placement(o.model, o.grasp_type)
+        assert p["approach"] in ("side", "top") and p["rule"]
 
 
 def test_summary_counts_points_like_fig_5_2b():

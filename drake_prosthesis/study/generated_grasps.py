@@ -11,9 +11,11 @@ contacts at the end of the first hold (mean Ferrari-Canny epsilon over 50 hand p
 +/-10 mm and +/-10 deg, thesis 3.1.4 after Weisz and Allen 2012) is computed like Fig. 3.11.
 
 Placement of the hand (thesis 5.2: "positioned manually in the direction promoting the desired
-grasp direction and type"): cylinder grasps approach upright objects from the side at mid-height
-and objects lying on the table from the top; sphere, disk and pinch grasps approach from the top
-with the palm :data:`TOP_CLEARANCE_M` above the object (per type), so the fingers reach its sides.
+grasp direction and type") follows the object's shape, see :func:`hand_placement`: upright
+objects take cylinder grasps from the side, lying ones from the top with the fingers across them;
+spheres from the top with the palm on them; disk and pinch grasps from the top with the
+fingertips on the object's sides. The generated motor targets are applied as the thesis' mapping
+gives them (``closure_margin`` 0) or as a soft-synergy reference a fixed margin past them.
 
 Results are appended to ``grasps.jsonl`` one grasp per line as soon as it finishes, so an
 interrupted evaluation resumes where it stopped.
@@ -36,7 +38,7 @@ from drake_prosthesis.errors import UserError
 
 __all__ = [
     "THESIS_5_2", "THESIS_FIG_3_11", "POWER_GRASP_TYPES", "SIM_MODEL_OF", "EvaluationObject",
-    "GeneratedGraspConfig", "evaluation_objects", "plan_grasps", "grasp_scenario",
+    "GeneratedGraspConfig", "evaluation_objects", "hand_placement", "plan_grasps", "grasp_scenario",
     "execute_grasp", "summarize", "run_evaluation",
 ]
 
@@ -56,21 +58,87 @@ SIM_MODEL_OF = {
     "powdered sugar box": "powdered_sugar",
 }
 
-#: Palm-to-object gap of top grasps per type, m. Spheres: the palm rests on the top so the
-#: fingers wrap past the equator; disks and pinches: the palm stays higher so the fingertips close
-#: on the object's sides instead of pressing on its top face (measured in the fast contact mode:
-#: tuna fish can 0 points at 3 mm, 3 at 15 mm; apple 3 points at 3 mm, 0 at 30 mm).
-TOP_CLEARANCE_M = {"cylindrical": 0.003, "spherical": 0.003, "disk": 0.015, "pinch": 0.015}
 #: Objects lower than this lie on the table (handles, cutlery); cylinder grasps take them from
 #: the top, m.
 LYING_HEIGHT_M = 0.06
 #: Side grasps: height of the grasp centre above the table where mid-height does not fit, m.
 SIDE_GRASP_HEIGHT_M = {"cola_bottle": 0.07}  # middle of the bottle's body, below the shoulder
+#: Palm resting on the object (power grasps from the top: spheres, handles lying on the table):
+#: gap between the palm and the object's top, m. The palm touches the object as a human palm
+#: does and the fingers wrap past its equator (measured in the fast contact mode: apple 3 points
+#: with the palm 3 mm above it, 0 with 30 mm).
+PALM_ON_TOP_M = 0.003
+#: Palm height above the object's top for the other top grasps, m. Handles lying on the table:
+#: the forearm's 30 mm, so the fingers curl around the handle before their tips reach the table
+#: (banana at full closure: 3 points at 30 mm, 0 with the palm on it: the fingertips stall on the
+#: table). Disk and pinch grasps: 15 mm, the fingertips close on the rim / the sides instead of
+#: pressing on the top face (tuna fish can 0 points at 3 mm, 3 at 15 mm). Placing the fingertips
+#: at the rim's mid-height from the hand's kinematics (palm 43-70 mm above) lifted none of
+#: tuna can, jar lid, water glass, bowl, even at full closure: the tips then meet the rim moving
+#: inwards at the end of their arc and slide over it.
+TOP_CLEARANCE_M = {"cylindrical": 0.03, "disk": 0.015, "pinch": 0.015}
+#: Elongation (long / short horizontal extent) above which the hand is turned so that the
+#: thumb-finger opposition runs across the object's short side.
+ELONGATED_RATIO = 1.2
 
 
 def sim_model_name(demo_name: str) -> str:
     """Simulated model of a demonstration object name (``"tomato soup can"`` -> ``tomato_soup_can``)."""
     return SIM_MODEL_OF.get(demo_name, demo_name.replace(" ", "_").replace("-", "_"))
+
+
+def hand_placement(model: str, grasp_type: str) -> dict:
+    """Where the experimenter puts the hand for a grasp type on an object (thesis 5.2: "in the
+    direction promoting the desired grasp direction and type"), from the object's shape.
+
+    * Hand yaw: the thumb-finger opposition (along the fingers of a top grasp) runs across the
+      narrower horizontal side of the object's main (largest) part when that is elongated
+      (``ELONGATED_RATIO``), so the fingers wrap across a lying spoon or banana and close on the
+      thin side of a box; a mug's handle does not turn the hand.
+    * Cylinder: upright objects (at least ``LYING_HEIGHT_M``) from the side at mid-height (the
+      palm stops at the object's surface along its normal); objects lying on the table from the
+      top (``TOP_CLEARANCE_M``), fingers across, as in thesis Fig. 5.2a.
+    * Sphere: from the top with the palm on the object, the fingers wrapping past its equator.
+    * Disk and pinch: from the top, the palm ``TOP_CLEARANCE_M`` above the object, so the
+      fingertips close on its rim or sides.
+    * A disk thinner than the fingertip radius lies flat: a fingertip at its rim pushes it onto the
+      table and none gets under it. A person would slide it to the table's edge first, which the
+      protocol does not include; it is executed anyway and flagged ``expected_failure``.
+
+    Returns
+    -------
+    dict with approach (side | top), hand_yaw_deg, grasp_height_m (side) or top_clearance_m (top),
+    rule (a short reason) and expected_failure (str or None)
+    """
+    from drake_prosthesis.objects import get_object, support_distance
+    from drake_prosthesis.systems.hand_model import dimensions_for
+
+    from drake_prosthesis.objects import _part_volume
+
+    spec = get_object(model)
+    r_tip = dimensions_for("female").finger_radius
+    h = spec.height
+    main = dataclasses.replace(spec, parts=(max(spec.parts, key=_part_volume),))
+    ex = support_distance(main, [1.0, 0.0, 0.0]) + support_distance(main, [-1.0, 0.0, 0.0])
+    ey = support_distance(main, [0.0, 1.0, 0.0]) + support_distance(main, [0.0, -1.0, 0.0])
+    yaw = 90.0 if ex > ELONGATED_RATIO * ey else 0.0  # fingers (x) along the narrower side
+    out = {"approach": "top", "hand_yaw_deg": yaw, "grasp_height_m": None,
+           "top_clearance_m": None, "rule": "", "expected_failure": None}
+    across = ", fingers across it" if yaw else ""
+    if grasp_type == "cylindrical" and h >= LYING_HEIGHT_M:
+        out.update(approach="side", hand_yaw_deg=0.0, rule="upright: side grasp at mid-height",
+                   grasp_height_m=SIDE_GRASP_HEIGHT_M.get(model, min(max(0.5 * h, 0.045), h - 0.02)))
+    elif grasp_type == "spherical":
+        out.update(top_clearance_m=PALM_ON_TOP_M, rule="from the top, palm on it")
+    else:
+        out.update(top_clearance_m=TOP_CLEARANCE_M[grasp_type],
+                   rule=("lying: from the top" if grasp_type == "cylindrical" else
+                         "from the top, fingertips on its rim/sides") + across)
+        if grasp_type == "disk" and h < r_tip:
+            out["expected_failure"] = (f"lies flat ({1000 * h:.1f} mm thick, less than the "
+                                       f"{1000 * r_tip:.1f} mm fingertip radius): no finger gets "
+                                       "under it")
+    return out
 
 
 @dataclass(frozen=True)
@@ -142,7 +210,11 @@ class GeneratedGraspConfig:
     seed : seed of the synergy samples (each grasp's generator is derived from it and its key)
     contact_mode : fast (point contact) or fidelity (hydroelastic)
     closure_margin : added to both relative motor targets (clipped to 1); 0 applies the thesis'
-        mapping as it is, > 0 makes the targets a soft-synergy reference beyond the object
+        mapping as it is, > 0 makes the targets a soft-synergy reference past the object (the
+        synthetic postures close exactly onto the surface; a firm human grasp flexes further by
+        the soft-tissue squeeze, and the position-controlled motors build force only from a
+        target past contact). 0.15 of the joint ranges is 9-12 deg per thumb joint and 13-17 deg
+        per finger joint; 1 closes fully (the placement's ceiling)
     hold_duration : both holds of the protocol, s (thesis: 3 s; shorter only for tests)
     effort_limit : fraction of the motors' stall current (sets the grasp force)
     n_perturbations, max_translation_m, max_rotation_deg : robust epsilon (thesis: 50, 10 mm, 10 deg)
@@ -227,19 +299,17 @@ def grasp_scenario(grasp: dict, config: GeneratedGraspConfig):
     from drake_prosthesis.objects import get_object
     from drake_prosthesis.scenario import Scenario, validate_scenario
 
-    spec = get_object(grasp["model"])
+    place = hand_placement(grasp["model"], grasp["grasp_type"])
     s = Scenario()
     s.object.name = grasp["model"]
     s.contact_mode = config.contact_mode
     s.seed = int(config.seed)
-    if grasp["grasp_type"] == "cylindrical" and spec.height >= LYING_HEIGHT_M:
-        s.forearm.approach = "side"
-        h = spec.height
-        s.forearm.grasp_height = SIDE_GRASP_HEIGHT_M.get(
-            grasp["model"], min(max(0.5 * h, 0.045), h - 0.02))
+    s.forearm.approach = place["approach"]
+    s.forearm.hand_yaw_deg = float(place["hand_yaw_deg"])
+    if place["approach"] == "side":
+        s.forearm.grasp_height = place["grasp_height_m"]
     else:
-        s.forearm.approach = "top"
-        s.forearm.clearance = TOP_CLEARANCE_M[grasp["grasp_type"]]
+        s.forearm.top_clearance = float(place["top_clearance_m"])
     s.forearm.hold_duration = float(config.hold_duration)
     s.forearm.hold_after_rotate = float(config.hold_duration)
     s.hand.thumb_closure = float(grasp["thumb_target"])
@@ -371,6 +441,10 @@ def execute_grasp(grasp: dict, config: GeneratedGraspConfig) -> dict:
         "approach": scenario.forearm.approach,
         "grasp_height_m": scenario.forearm.grasp_height,
         "clearance_m": scenario.forearm.clearance,
+        "top_clearance_m": scenario.forearm.top_clearance if scenario.forearm.approach == "top" else None,
+        "hand_yaw_deg": scenario.forearm.hand_yaw_deg,
+        "placement_rule": hand_placement(grasp["model"], grasp["grasp_type"])["rule"],
+        "expected_failure": hand_placement(grasp["model"], grasp["grasp_type"])["expected_failure"],
         "score": int(rep["score"]),
         "assessment": rep["assessment"],
         "epsilon_while_holding": rep["epsilon"]["mean_while_holding"],
@@ -424,7 +498,8 @@ def summarize(rows: list[dict], label: str) -> dict:
         per_object.setdefault(k, []).append(r)
     objects = [{"grasp_type": v[0]["grasp_type"], "object": v[0]["object"], "model": v[0]["model"],
                 "objects_set": v[0]["objects_set"], "also_in_training": v[0]["also_in_training"],
-                "approach": v[0]["approach"], **_success(v), "robust_epsilon": _eps_stats(v),
+                "approach": v[0]["approach"], "hand_yaw_deg": v[0].get("hand_yaw_deg", 0.0),
+                "expected_failure": v[0].get("expected_failure"), **_success(v), "robust_epsilon": _eps_stats(v),
                 "thumb_target": float(np.mean([x["thumb_target"] for x in v])),
                 "finger_target": float(np.mean([x["finger_target"] for x in v]))}
                for v in per_object.values()]
@@ -469,15 +544,19 @@ def markdown_table(summary: dict) -> str:
         ours = "-" if not e["n"] else f"{e['mean']:.3f} +/- {e['std']:.3f} ({e['n']})"
         lines.append(f"| {_TYPE_LABEL[t]} | {ours} | {rng[0]}-{rng[1]} |")
     lines += ["", "Per object:", "",
-              "| type | object | set | approach | thumb / finger target | points | robust epsilon |",
-              "|---|---|---|---|---|---|---|"]
+              "| type | object | set | approach (hand yaw) | thumb / finger target | points | "
+              "robust epsilon | note |",
+              "|---|---|---|---|---|---|---|---|"]
     for o in summary["per_object"]:
         e = o["robust_epsilon"]
         s = o["objects_set"] + (" (also in training)" if o["also_in_training"] else "")
-        lines.append(f"| {_TYPE_LABEL[o['grasp_type']]} | {o['object']} | {s} | {o['approach']} | "
+        yaw = o.get("hand_yaw_deg") or 0.0
+        lines.append(f"| {_TYPE_LABEL[o['grasp_type']]} | {o['object']} | {s} | "
+                     f"{o['approach']}{f' ({yaw:.0f} deg)' if yaw else ''} | "
                      f"{o['thumb_target']:.2f} / {o['finger_target']:.2f} | "
                      f"{o['points']}/{o['max_points']} | "
-                     f"{'-' if not e['n'] else format(e['mean'], '.3f')} |")
+                     f"{'-' if not e['n'] else format(e['mean'], '.3f')} | "
+                     f"{o.get('expected_failure') or ''} |")
     lines += ["", "The thesis' numbers are for the real KIT Prosthetic Hand (success) and the human "
               "hand model in Simox (epsilon) with synergies learned from human demonstrations; "
               "ours are simulated, with a model trained on synthetic data.", ""]

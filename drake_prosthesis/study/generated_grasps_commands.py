@@ -28,8 +28,9 @@ def register_evaluate(subparsers) -> argparse.ArgumentParser:
                    help="grasps generated per type and object (default 1, as the thesis)")
     p.add_argument("--contact-mode", choices=["fast", "fidelity"], default="fast")
     p.add_argument("--closure-margin", type=float, default=0.0,
-                   help="added to both relative motor targets (soft-synergy reference beyond "
-                        "the object); default 0: the thesis' mapping as it is")
+                   help="added to both relative motor targets (soft-synergy reference past "
+                        "the object; docs/generated_grasps.md reports 0.15); default 0: the "
+                        "thesis' mapping as it is")
     p.add_argument("--hold-duration", type=float, default=3.0,
                    help="both holds of the protocol, s (default 3, the thesis protocol)")
     p.add_argument("--seed", type=int, default=0)
