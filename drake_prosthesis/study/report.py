@@ -60,7 +60,7 @@ def plot_figures(summary: dict, folder: Path, title: str) -> list[Path]:
     out = []
     # Fig. 5.10 (b, e): workload and integrated EMG; plus the number of commands.
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.6))
-    _violin(axes[0], rows, schemes, "workload_proxy", "workload proxy (CSC median = 100)")
+    _violin(axes[0], rows, schemes, "workload_proxy", "workload proxy (100: CSC medians)")
     _violin(axes[1], rows, schemes, "integrated_emg_mVs", "integrated EMG [mV s]")
     _violin(axes[2], rows, schemes, "emg_commands", "EMG commands per grasp")
     fig.suptitle(f"{title}: effort per grasp (simulated, synthetic subjects; cf. thesis Fig. 5.10)", fontsize=10)
@@ -159,7 +159,7 @@ def render_markdown(summary: dict, study: dict, figures: list[Path], skipped_lin
     L.append("| mean attempts per grasp | " + " | ".join(_fmt(ps[s]["mean_attempts"]) for s in schemes) + " |")
     L.append("| EMG commands per grasp | " + " | ".join(_q(ps[s]["emg_commands"], 1) for s in schemes) + " |")
     L.append("| integrated EMG per grasp [mV s] | " + " | ".join(_q(ps[s]["integrated_emg_mVs"], 3) for s in schemes) + " |")
-    L.append("| workload proxy (CSC median = 100; not NASA-TLX) | " + " | ".join(_q(ps[s]["workload_proxy"], 1) for s in schemes) + " |")
+    L.append("| workload proxy (100 = CSC's median commands and iEMG; not NASA-TLX) | " + " | ".join(_q(ps[s]["workload_proxy"], 1) for s in schemes) + " |")
     L.append("| episodes (successful) | " + " | ".join(f"{ps[s]['episodes']} ({ps[s]['successes']})" for s in schemes) + " |")
     L.append("")
     L.append("## Beside the thesis (5.4.2)")
