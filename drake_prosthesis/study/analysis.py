@@ -127,7 +127,7 @@ def analyze(rows: list[dict], schemes: list[str] | None = None) -> dict:
              "first_trial_success_rate": sum(1 for r in ok if r.get("attempts") == 1) / len(rs) if rs else None,
              "mean_attempts": float(np.mean([r["attempts"] for r in rs])) if rs else None,
              "grasp_time_s": _quartiles(r.get("grasp_time_s") for r in ok)}
-        for key in ("emg_commands", "integrated_emg_mVs", "workload_proxy", "sim_time_s"):
+        for key in ("score", "emg_commands", "integrated_emg_mVs", "workload_proxy", "sim_time_s"):
             d[key] = _quartiles(r.get(key) for r in rs)
         per_scheme[s] = d
     attempts = defaultdict(dict)

@@ -155,6 +155,7 @@ def render_markdown(summary: dict, study: dict, figures: list[Path], skipped_lin
     L.append("|---|" + "---|" * len(schemes))
     L.append("| grasp time, successful grasps [s] | " + " | ".join(_q(ps[s]["grasp_time_s"]) for s in schemes) + " |")
     L.append("| success rate (within the trials allowed) | " + " | ".join(_fmt(ps[s]["success_rate"]) for s in schemes) + " |")
+    L.append("| 4-point protocol score of the last trial (0-4) | " + " | ".join(_q(ps[s]["score"], 1) for s in schemes) + " |")
     L.append("| first-trial success rate | " + " | ".join(_fmt(ps[s]["first_trial_success_rate"]) for s in schemes) + " |")
     L.append("| mean attempts per grasp | " + " | ".join(_fmt(ps[s]["mean_attempts"]) for s in schemes) + " |")
     L.append("| EMG commands per grasp | " + " | ".join(_q(ps[s]["emg_commands"], 1) for s in schemes) + " |")
