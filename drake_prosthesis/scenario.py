@@ -45,10 +45,12 @@ class ForearmScript:
     """Start distance from the grasp pose along the palm normal, m."""
     clearance: float = 0.003
     """Side grasps: gap between the palm and the object at the grasp pose, m."""
-    top_clearance: float = 0.03
-    """Top grasps: height of the palm above the object's top at the grasp, m. The fingers need
-    this room to curl around the rim instead of pressing on the top (measured: 3 mm left the can
-    slipping 7-22 mm while lifting, 30 mm held it without slip)."""
+    top_clearance: Optional[float] = None
+    """Top grasps: height of the palm above the object's top at the grasp, m. Default by shape
+    (``forearm.default_top_clearance``): 30 mm for flat-topped objects, whose rim the fingers must
+    clear (measured on the soup can: 3 mm let it slip 7-22 mm while lifting, 30 mm held it), 5 mm
+    for spheres, whose surface falls away under the fingers (the apple failed at 30 mm, held at
+    3 and 15 mm)."""
     hand_yaw_deg: float = 0.0
     """Rotation of the hand about the vertical relative to the object's yaw, degrees (e.g. 90 for
     a top grasp across an object lying on the table)."""
@@ -176,11 +178,13 @@ def validate_scenario(s: Scenario) -> Scenario:
     if s.time_step is not None and not (0 < s.time_step <= 0.01):
         raise UserError(f"time_step: must be in (0, 0.01] s, got {s.time_step}")
     for name in ("start_delay", "reach_duration", "close_duration", "lift_duration",
-                 "hold_duration", "rotate_duration", "hold_after_rotate", "standoff", "clearance",
-                 "top_clearance"):
+                 "hold_duration", "rotate_duration", "hold_after_rotate", "standoff", "clearance"):
         v = getattr(s.forearm, name)
         if not (math.isfinite(v) and v >= 0):
             raise UserError(f"forearm.{name}: must be a non-negative number, got {v}")
+    if s.forearm.top_clearance is not None and not (math.isfinite(s.forearm.top_clearance)
+                                                    and s.forearm.top_clearance >= 0):
+        raise UserError(f"forearm.top_clearance: must be a non-negative number, got {s.forearm.top_clearance}")
     for name in ("thumb_closure", "finger_closure", "effort_limit"):
         v = getattr(s.hand, name)
         if not (math.isfinite(v) and 0 <= v <= 1):

@@ -84,8 +84,14 @@ class ForearmPlan:
     """World pose of the palm frame at the grasp."""
 
 
+def default_top_clearance(spec) -> float:
+    """Palm height above the object's top for a top grasp, m: 5 mm on spheres (the surface falls
+    away under the fingers), 30 mm elsewhere (the fingers must clear a flat top's rim)."""
+    return 0.005 if spec.shape == "sphere" else 0.03
+
+
 def palm_grasp_pose(approach: str, obj_center, obj_yaw: float, spec, dims, clearance: float,
-                    grasp_height: float | None, top_clearance: float = 0.03,
+                    grasp_height: float | None, top_clearance: float | None = None,
                     hand_yaw: float = 0.0) -> RigidTransform:
     """World pose of the palm so that ``grasp_center`` faces the object at the grasp.
 
@@ -112,7 +118,7 @@ def palm_grasp_pose(approach: str, obj_center, obj_yaw: float, spec, dims, clear
         # palm facing down, fingers along +x_W.
         R = Rz @ RotationMatrix.MakeXRotation(math.pi)
         target = center + np.array([0, 0, spec.height / 2])
-        depth = top_clearance
+        depth = default_top_clearance(spec) if top_clearance is None else top_clearance
     p_palm = target - R.multiply(g + np.array([0, 0, depth]))
     return RigidTransform(R, p_palm)
 
