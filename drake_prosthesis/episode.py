@@ -116,7 +116,27 @@ def subject_for(ep: EpisodeConfig) -> SubjectParams:
     if ep.subject == "typical":
         return SubjectParams(unintended_contractions_per_min=0.0,
                              seed=int(np.random.default_rng([ep.subject_seed, ep.subject_index]).integers(2**31 - 1)))
-    return SubjectDistribution().sample(ep.subject_seed, ep.subject_index + 1)[ep.subject_index]
+    return subject_distribution(ep.subject_distribution).sample(
+        ep.subject_seed, ep.subject_index + 1)[ep.subject_index]
+
+
+def subject_distribution(overrides: dict) -> SubjectDistribution:
+    """The default population with ``overrides`` (name -> [median, sigma]); errors name the key."""
+    from drake_prosthesis.errors import UserError
+
+    known = {f.name for f in dataclasses.fields(SubjectDistribution)}
+    clean = {}
+    for key, value in (overrides or {}).items():
+        if key not in known:
+            raise UserError(f"subject_distribution.{key}: unknown subject parameter; known: {', '.join(sorted(known))}")
+        try:
+            med, sig = (float(v) for v in value)
+        except (TypeError, ValueError):
+            raise UserError(f"subject_distribution.{key}: expected [median, sigma], got {value!r}") from None
+        if not (med > 0 and sig >= 0):
+            raise UserError(f"subject_distribution.{key}: expected median > 0 and sigma >= 0, got {value!r}")
+        clean[key] = (med, sig)
+    return SubjectDistribution(**clean)
 
 
 def prosthesis_grasp_database(grasp_db, top_wrist_gain: float, side_wrist_gain: float):

@@ -10,7 +10,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional
+from typing import Dict, List, Optional
 
 from drake_prosthesis.errors import UserError
 
@@ -116,6 +116,9 @@ class EpisodeConfig:
     ``subject_index`` drawn from the subject distribution with ``subject_seed``."""
     subject_seed: int = 0
     subject_index: int = 0
+    subject_distribution: Dict[str, List[float]] = field(default_factory=dict)
+    """sampled subjects: population overrides, ``parameter: [median, log-normal sigma]`` of
+    ``virtual_user.SubjectDistribution`` (e.g. ``reaction_time_s: [0.5, 0.2]``)."""
     recognizer_accuracy: float = 1.0
     """Probability that the recognizer names the right object (confusion-matrix model)."""
     distance_threshold_m: float = 0.04

@@ -182,12 +182,22 @@ def test_episode_exception_becomes_error_record():
     assert ok["status"] == "ok" and set(ok["metrics"]) >= {"success", "attempts", "emg_commands"}
 
 
-def test_real_episode_refuses_population_overrides_before_running(tmp_path):
-    spec = load_study_spec(data="subjects: {distribution: {reaction_time_s: [0.5, 0.1]}}\n"
+def test_real_episode_draws_the_planned_subject_from_an_overridden_population():
+    from dataclasses import asdict
+
+    from drake_prosthesis.episode import EpisodeSpec, subject_for
+    from drake_prosthesis.study.episodes import to_episode_spec
+    from drake_prosthesis.study.spec import plan_episodes
+
+    spec = load_study_spec(data="subjects: {count: 2, distribution: {reaction_time_s: [0.9, 0.0]}}\n"
                                 "practice: {enabled: false}\n")
-    with pytest.raises(UserError, match="subjects.distribution: the closed-loop episode"):
-        run_study(spec, tmp_path, executor=InlineExecutor(), progress=False)
-    assert not (tmp_path / "episodes.jsonl").exists()
+    planned = [e for e in plan_episodes(spec) if e["subject"] == 1][0]
+    ep = EpisodeSpec(**to_episode_spec(planned)).to_scenario().episode
+    subject = subject_for(ep)
+    assert subject.reaction_time_s == pytest.approx(0.9)  # sigma 0: exactly the override
+    got = asdict(subject)
+    for key, value in planned["subject_params"].items():
+        assert np.allclose(got[key], value), key
 
 
 # ------------------------------------------------------------------------------ executors

@@ -5,9 +5,8 @@
 :class:`drake_prosthesis.episode.EpisodeSpec`, runs it and keeps the metrics the analysis needs
 plus each trial's details. All subjects are synthetic virtual subjects.
 
-The closed-loop episode draws its subject from the default population by (seed, index), so a
-study with ``subjects.distribution`` overrides cannot run on it yet; this function then raises
-an error (before the study starts) rather than silently using other subjects.
+The closed-loop episode draws subject ``index`` of ``seed`` from the population with the study's
+``subjects.distribution`` overrides, the same subject the study plan lists.
 """
 
 from __future__ import annotations
@@ -24,9 +23,6 @@ _EPISODE_OPTIONS = ("distance_threshold_m", "csc_forearm_roll_deg", "top_wrist_g
 
 def to_episode_spec(spec: dict) -> dict:
     """The :class:`drake_prosthesis.episode.EpisodeSpec` fields (a dict) of a study episode."""
-    if spec.get("subject_distribution"):
-        raise UserError("subjects.distribution: the closed-loop episode draws subjects from the "
-                        "default population only; remove the overrides")
     options = {"max_attempts": int(spec["max_attempts"]),
                "attempt_timeout_s": float(spec["timeout_s"]),
                "recognizer_accuracy": float(spec["recognizer_accuracy"])}
@@ -34,6 +30,9 @@ def to_episode_spec(spec: dict) -> dict:
         if key not in _EPISODE_OPTIONS:
             raise UserError(f"episode_options.{key}: not an episode option; known: {', '.join(_EPISODE_OPTIONS)}")
         options[key] = value
+    if spec.get("subject_distribution"):
+        options["subject_distribution"] = {k: [float(x) for x in v]
+                                           for k, v in spec["subject_distribution"].items()}
     return {
         "scheme": spec["scheme"],
         "object": spec["object"],
