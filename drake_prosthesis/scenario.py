@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Dict, List, Optional
 
 from drake_prosthesis.errors import UserError
+from drake_prosthesis.yaml_schema import check_against_schema
 
 CONTACT_MODES = ("fast", "fidelity")
 APPROACHES = ("side", "top")
@@ -225,42 +226,6 @@ def _validate_episode(e: EpisodeConfig) -> None:
             raise UserError(f"episode.{name}: must be a finite number")
 
 
-def _check_against_schema(node, schema, where: str = "") -> None:
-    """Unknown keys and wrong scalar types, named by their dotted key (YAML types are loose)."""
-    import typing
-
-    if not isinstance(node, dict):
-        raise UserError(f"{where or 'scenario'}: expected a mapping of keys, got {node!r}")
-    fields = {f.name: f for f in dataclasses.fields(schema)}
-    hints = typing.get_type_hints(schema)
-    for key, value in node.items():
-        name = f"{where}.{key}" if where else str(key)
-        if key not in fields:
-            raise UserError(f"{name}: unknown key; known keys here: {', '.join(fields)}")
-        hint = hints[key]
-        args = typing.get_args(hint)
-        optional = type(None) in args
-        base = next((a for a in args if a is not type(None)), hint) if optional else hint
-        if value is None:
-            if not optional:
-                raise UserError(f"{name}: a value is required")
-            continue
-        if dataclasses.is_dataclass(base):
-            _check_against_schema(value, base, name)
-        elif base is float:
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise UserError(f"{name}: expected a number, got {value!r}")
-        elif base is int:
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise UserError(f"{name}: expected an integer, got {value!r}")
-        elif base is bool:
-            if not isinstance(value, bool):
-                raise UserError(f"{name}: expected true or false, got {value!r}")
-        elif base is str:
-            if not isinstance(value, str):
-                raise UserError(f"{name}: expected a string, got {value!r}")
-
-
 def load_scenario(path: str | Path | None = None, data: str | None = None) -> Scenario:
     """Load and validate a scenario file (or YAML text); errors are UserError one-liners."""
     from pydrake.common.yaml import yaml_load_typed
@@ -282,7 +247,7 @@ def load_scenario(path: str | Path | None = None, data: str | None = None) -> Sc
     if tree is None:  # an empty file: all defaults
         return validate_scenario(Scenario())
     try:
-        _check_against_schema(tree, Scenario)
+        check_against_schema(tree, Scenario, root="scenario")
     except UserError as err:
         raise UserError(f"{where}{err}") from None
     try:

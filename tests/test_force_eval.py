@@ -84,9 +84,8 @@ def test_compare_epsilon_pairs_on_same_pose(fake_quality):
 
 
 def test_epsilon_with_project_grasp_quality():
-    gq = pytest.importorskip("drake_prosthesis.grasp_quality")
-    if not hasattr(gq, "ferrari_canny_l1"):
-        pytest.skip("ferrari_canny_l1 not available yet")
+    from drake_prosthesis import grasp_quality  # noqa: F401  (the function compare_epsilon uses)
+
     # Two antipodal pads pressing on a 4 cm object plus a third from below: force closure.
     pos = np.zeros((18, 3))
     nrm = np.tile([1.0, 0.0, 0.0], (18, 1))
