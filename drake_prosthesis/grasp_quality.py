@@ -52,6 +52,7 @@ _REL_TOL = 1e-11
 
 _INT64_MIN = np.iinfo(np.int64).min
 _ARANGE = np.arange(1 << 16)
+_ARANGE6 = 6 * _ARANGE
 _SENTINEL = _INT64_MIN + _ARANGE
 # Random 64-bit labels per wrench; a ridge is identified by the (wrapping) sum of its vertices'
 # labels, which is independent of vertex order. Collisions have probability ~1e-15 per call.
@@ -115,6 +116,15 @@ def _default_torque_scale(points: np.ndarray) -> float:
     return 1.0 / rmax if rmax > 0.0 else 1.0
 
 
+_CYC1 = np.array([1, 2, 0])
+_CYC2 = np.array([2, 0, 1])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` along the last axis, without its per-call overhead (~10x faster on small arrays)."""
+    return a[..., _CYC1] * b[..., _CYC2] - a[..., _CYC2] * b[..., _CYC1]
+
+
 def _tangent_basis(points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Per-contact tangent axes fixed by the grasp itself, so the linearised cones (and epsilon)
     turn with the grasp: t1 along the tangential part of the lever arm p; where p lies on the
@@ -124,23 +134,26 @@ def _tangent_basis(points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray,
     n_c = len(points)
     scale = max(float(np.abs(points).max()), 1e-12)
     ref = points - np.einsum("ij,ij->i", points, normals)[:, None] * normals
-    weak = np.linalg.norm(ref, axis=1) <= 1e-9 * scale
-    if np.any(weak) and n_c > 1:
-        rows = np.flatnonzero(weak)
-        diff = points[None, :, :] - points[rows, None, :]  # (len(rows), N, 3)
-        diff -= np.einsum("rkj,rj->rk", diff, normals[rows])[:, :, None] * normals[rows, None, :]
-        length = np.linalg.norm(diff, axis=2)
-        length[length <= 1e-9 * scale] = np.inf  # itself, or a contact straight along the normal
-        nearest = np.argmin(length, axis=1)
-        ok = np.isfinite(length[np.arange(len(rows)), nearest])
-        ref[rows[ok]] = diff[np.arange(len(rows)), nearest][ok]
-        weak[rows[ok]] = False
-    if np.any(weak):
-        axis = np.zeros((int(weak.sum()), 3))
-        axis[np.arange(len(axis)), np.argmin(np.abs(normals[weak]), axis=1)] = 1.0
-        ref[weak] = np.cross(normals[weak], axis)
-    t1 = ref / np.linalg.norm(ref, axis=1, keepdims=True)
-    return t1, np.cross(normals, t1)
+    length = np.sqrt(np.einsum("ij,ij->i", ref, ref))
+    weak = length <= 1e-9 * scale
+    if weak.any():
+        if n_c > 1:
+            rows = np.flatnonzero(weak)
+            diff = points[None, :, :] - points[rows, None, :]  # (len(rows), N, 3)
+            diff -= np.einsum("rkj,rj->rk", diff, normals[rows])[:, :, None] * normals[rows, None, :]
+            dlen = np.linalg.norm(diff, axis=2)
+            dlen[dlen <= 1e-9 * scale] = np.inf  # itself, or a contact straight along the normal
+            nearest = np.argmin(dlen, axis=1)
+            ok = np.isfinite(dlen[np.arange(len(rows)), nearest])
+            ref[rows[ok]] = diff[np.arange(len(rows)), nearest][ok]
+            weak[rows[ok]] = False
+        if np.any(weak):
+            axis = np.zeros((int(weak.sum()), 3))
+            axis[np.arange(len(axis)), np.argmin(np.abs(normals[weak]), axis=1)] = 1.0
+            ref[weak] = _cross(normals[weak], axis)
+        length = np.sqrt(np.einsum("ij,ij->i", ref, ref))
+    t1 = ref / length[:, None]
+    return t1, _cross(normals, t1)
 
 
 def _primitive_wrenches(points, normals, mu, num_edges, torque_scale):
@@ -148,12 +161,18 @@ def _primitive_wrenches(points, normals, mu, num_edges, torque_scale):
         torque_scale = _default_torque_scale(points)
     t1, t2 = _tangent_basis(points, normals)
     angles = 2.0 * np.pi * np.arange(num_edges) / num_edges
-    # Cone edges of unit normal force: f = n + mu (cos a t1 + sin a t2).
-    forces = normals[:, None, :] + mu * (
-        np.cos(angles)[None, :, None] * t1[:, None, :] + np.sin(angles)[None, :, None] * t2[:, None, :]
-    )
-    torques = torque_scale * np.cross(points[:, None, :], forces)
-    return np.concatenate([forces, torques], axis=2).reshape(-1, 6)
+    # Cone edges of unit normal force: f = n + mu (cos a t1 + sin a t2). The wrench is linear in f,
+    # so each contact's edges combine the three basis wrenches [v, s p x v] for v = n, t1, t2.
+    frame = np.stack([normals, t1, t2], axis=1)  # (N, 3, 3)
+    basis = np.empty((len(points), 3, 6))
+    basis[:, :, :3] = frame
+    basis[:, :, 3:] = _cross(points[:, None, :], frame)
+    basis[:, :, 3:] *= torque_scale
+    coef = np.empty((num_edges, 3))
+    coef[:, 0] = 1.0
+    coef[:, 1] = mu * np.cos(angles)
+    coef[:, 2] = mu * np.sin(angles)
+    return np.matmul(coef, basis).reshape(-1, 6)
 
 
 def primitive_wrenches(
@@ -197,19 +216,29 @@ def _regular_simplex_directions() -> np.ndarray:
 _SIMPLEX_DIRECTIONS = _regular_simplex_directions()  # (6, 7)
 
 
+def _support_simplex(w: np.ndarray) -> np.ndarray | None:
+    """Support points of w along the vertices of a regular simplex, if they are affinely
+    independent with some margin (smallest singular value of their edges > 1e-6 of the largest
+    coordinate; then w certainly has rank 6), else None."""
+    idx = (w @ _SIMPLEX_DIRECTIONS).argmax(0)
+    if len(np.unique(idx)) == 7:
+        edges = w[idx[1:]] - w[idx[0]]
+        sv = np.linalg.svd(edges, compute_uv=False)
+        if sv[-1] > 1e-6 * float(np.abs(w).max()):
+            return idx
+    return None
+
+
 def _initial_simplex(w: np.ndarray) -> np.ndarray | None:
     """Seven affinely independent wrenches, or None if w is flat.
 
     First try the support points along the vertices of a regular simplex (one product, and they
     usually enclose the origin); otherwise pick greedily by largest spread.
     """
+    idx = _support_simplex(w)
+    if idx is not None:
+        return idx
     scale = float(np.abs(w).max())
-    idx = (w @ _SIMPLEX_DIRECTIONS).argmax(0)
-    if len(np.unique(idx)) == 7:
-        edges = w[idx[1:]] - w[idx[0]]
-        sv = np.linalg.svd(edges, compute_uv=False)
-        if sv[-1] > 1e-6 * scale:
-            return idx
     d = w - w.mean(axis=0)
     idx = [int(np.argmax(np.einsum("ij,ij->i", d, d)))]
     base = w[idx[0]]
@@ -226,17 +255,22 @@ def _initial_simplex(w: np.ndarray) -> np.ndarray | None:
     return np.array(idx)
 
 
-def _epa_epsilon(w: np.ndarray, rel_tol: float = _REL_TOL) -> float:
+def _epa_epsilon(
+    w: np.ndarray, rel_tol: float = _REL_TOL, simplex: np.ndarray | None = None
+) -> float:
     """Minimum origin-to-facet distance of conv(w) (0 if the origin is not strictly inside).
 
-    Expanding-polytope method on a simplicial inner polytope. Facets are stored as rows
-    ``[u, -b]`` (unit outward normal ``u``, offset ``b``), with their 6 vertex indices and the
-    neighbour across each vertex. Raises RuntimeError when it cannot certify a result.
+    Expanding-polytope method on a simplicial inner polytope. Facet ``f`` is column ``f`` of
+    ``planes``, ``[u, -b]`` (unit outward normal ``u``, offset ``b``; one contiguous row of offsets,
+    and one product gives every facet's distance to a wrench), with its 6 vertex indices and the
+    neighbour across each vertex. Removed facets get offset ``+inf``. Raises RuntimeError when it
+    cannot certify a result.
     """
     m = len(w)
     if m > len(_VERTEX_HASH):
         raise RuntimeError("too many wrenches for the expanding-polytope method")
-    simplex = _initial_simplex(w)
+    if simplex is None:
+        simplex = _initial_simplex(w)
     if simplex is None:  # wrenches do not span 6-D affinely: origin cannot be interior
         return 0.0
     cap = 256 + 60 * m
@@ -246,7 +280,7 @@ def _epa_epsilon(w: np.ndarray, rel_tol: float = _REL_TOL) -> float:
     centre = w[simplex].mean(axis=0)
     verts = np.empty((cap, 6), np.int64)
     nbrs = np.empty((cap, 6), np.int64)
-    eqs = np.empty((cap, 7))
+    planes = np.empty((7, cap))  # column f: [u_f, -b_f]
     where = {int(v): i for i, v in enumerate(simplex)}
     for f in range(7):
         verts[f] = np.delete(simplex, f)
@@ -254,27 +288,25 @@ def _epa_epsilon(w: np.ndarray, rel_tol: float = _REL_TOL) -> float:
     rel = w[verts[:7]] - centre
     n = np.linalg.solve(rel, np.ones((7, 6, 1)))[..., 0]
     norm = np.sqrt(np.einsum("ij,ij->i", n, n))
-    eqs[:7, :6] = n / norm[:, None]
-    eqs[:7, 6] = -(eqs[:7, :6] @ centre + 1.0 / norm)
-    neg_offset = eqs[:, 6]
+    planes[:6, :7] = (n / norm[:, None]).T
+    planes[6, :7] = -(n @ centre + 1.0) / norm
+    neg_offset = planes[6]
     nbrs_flat = nbrs.reshape(-1)
-    dead = np.zeros(7)
-    dead[6] = -np.inf
     labels = _VERTEX_HASH[:m]
     tol = rel_tol * float(np.abs(w).max())
     nf = nalive = 7
     for _ in range(m + 1):
         k = neg_offset[:nf].argmax()  # facet closest to the origin (or origin beyond it)
-        heights = wa @ eqs[k]
+        heights = wa @ planes[:, k]
         j = heights.argmax()
         if heights[j] <= tol:  # no wrench beyond facet k: it is a facet of the full hull
             offset = -float(neg_offset[k])
             return offset if offset > tol else 0.0
-        dist = eqs[:nf] @ wa[j]
+        dist = wa[j] @ planes[:, :nf]
         visible = dist > tol
         vis = visible.nonzero()[0]
         nb = nbrs.take(vis, 0)
-        ai, ci = (~visible.take(nb)).nonzero()
+        ai, ci = (dist.take(nb) <= tol).nonzero()
         a_f = vis.take(ai)  # visible facet on the horizon
         b_f = nb[ai, ci]  # hidden facet across the horizon ridge
         kn = len(a_f)
@@ -283,31 +315,31 @@ def _epa_epsilon(w: np.ndarray, rel_tol: float = _REL_TOL) -> float:
             raise RuntimeError("expanding-polytope method lost consistency")
         # New facet through the horizon ridge and w_j: its plane is the combination of the two
         # planes meeting at the ridge that vanishes at w_j.
-        d_a = dist.take(a_f)
-        d_b = dist.take(b_f)
-        new = eqs.take(a_f, 0)
-        new *= (-d_b)[:, None]
-        new += eqs.take(b_f, 0) * d_a[:, None]
-        nn = new[:, :6]
-        new /= np.sqrt(np.einsum("ij,ij->i", nn, nn))[:, None]
-        eqs[nf:nf2] = new
-        ar = _ARANGE[:kn]
+        new = planes.take(b_f, 1)
+        new *= dist.take(a_f)
+        new -= planes.take(a_f, 1) * dist.take(b_f)
+        nn = new[:6]
+        new /= np.sqrt(np.einsum("ij,ij->j", nn, nn))
+        planes[:, nf:nf2] = new
+        base = nf * 6
+        hpos = _ARANGE6[:kn] + ci  # horizon column of each new facet, flat within the block
         new_verts = verts.take(a_f, 0)
-        new_verts[ar, ci] = j
+        new_verts.reshape(-1)[hpos] = j
         verts[nf:nf2] = new_verts
-        nbrs[b_f, (nbrs.take(b_f, 0) == a_f[:, None]).argmax(1)] = _ARANGE[nf:nf2]
+        ids = _ARANGE[nf:nf2]
+        # The hidden facet's neighbour across the ridge becomes the new facet.
+        nbrs_flat[b_f * 6 + (nbrs.take(b_f, 0) == a_f[:, None]).argmax(1)] = ids
         # Neighbours among the new facets: match the ridges that contain w_j by label sum.
         h = labels.take(new_verts)
         keys = h.sum(1)[:, None] - h
-        keys[ar, ci] = _SENTINEL[:kn]
-        order = keys.reshape(-1).argsort(kind="stable")[kn:]
+        keys.reshape(-1)[hpos] = _SENTINEL[:kn]
+        order = keys.reshape(-1).argsort()[kn:]
         a0 = order[0::2]
         a1 = order[1::2]
-        base = nf * 6
         nbrs_flat[base + a0] = a1 // 6 + nf
         nbrs_flat[base + a1] = a0 // 6 + nf
-        nbrs[nf + ar, ci] = b_f
-        eqs[vis] = dead
+        nbrs_flat[base + hpos] = b_f
+        neg_offset[vis] = -np.inf  # removed: never closest, and its distance to any wrench is -inf
         nf = nf2
         nalive += kn - len(vis)
         if nf > 2 * nalive + 512:  # drop dead facets so the scans stay short
@@ -315,7 +347,7 @@ def _epa_epsilon(w: np.ndarray, rel_tol: float = _REL_TOL) -> float:
             remap = np.empty(nf, np.int64)
             remap[keep] = _ARANGE[: len(keep)]
             nf = len(keep)
-            eqs[:nf] = eqs.take(keep, 0)
+            planes[:, :nf] = planes.take(keep, 1)
             verts[:nf] = verts.take(keep, 0)
             nbrs[:nf] = remap.take(nbrs.take(keep, 0))
     raise RuntimeError("expanding-polytope method did not converge")
@@ -353,11 +385,13 @@ def wrench_hull_epsilon(wrenches: np.ndarray) -> float:
         raise ValueError("wrenches contain NaN or infinite values")
     if len(w) < 7:
         return 0.0
-    # Quick rejection: a wrench set that does not span R^6 cannot contain the origin inside.
-    if np.linalg.matrix_rank(w, tol=1e-9 * float(np.abs(w).max())) < 6:
+    # Support points along a regular simplex that are affinely independent prove rank 6; otherwise
+    # reject quickly: a wrench set that does not span R^6 cannot contain the origin inside.
+    simplex = _support_simplex(w)
+    if simplex is None and np.linalg.matrix_rank(w, tol=1e-9 * float(np.abs(w).max())) < 6:
         return 0.0
     try:
-        eps = _epa_epsilon(w)
+        eps = _epa_epsilon(w, simplex=simplex)
     except (RuntimeError, np.linalg.LinAlgError, FloatingPointError):
         eps = float("nan")
     if not np.isfinite(eps):  # defensive: fall back to the full hull
