@@ -46,21 +46,14 @@ from pydrake.common.value import Value
 from pydrake.systems.framework import Context, LeafSystem, State
 
 from drake_prosthesis.systems.trajectory_source import GraspCommand, TrajectoryPhase
+from drake_prosthesis.systems.virtual_user import Display
 
 APPROACH_NAMES = ("top", "side")
 """Approach codes: 0 top (``GestureDetector.TOP``), 1 side."""
 
 
-class SacState(IntEnum):
-    """Controller states; the codes are those of ``virtual_user.Display``."""
-
-    IDLE = 0
-    RECOGNIZING = 1
-    SUGGESTING = 2
-    PRESHAPING = 3
-    CLOSING = 4
-    HOLDING = 5
-    OPENING = 6
+# Controller states: the codes the hand's display shows and the virtual user reads.
+SacState = Display
 
 
 class SacMessage(IntEnum):
