@@ -1,10 +1,12 @@
 """Cost of the L1 Ferrari-Canny epsilon: expanding polytope (ours) vs the full Qhull hull.
 
 Run on one core:
-    OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 taskset -c 0 .venv/bin/python benchmarks/bench_quality.py
+    OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 taskset -c 1 .venv/bin/python benchmarks/bench_quality.py
 
 Both methods get the same random grasps; the script prints ms per call, the ratio, and the largest
-relative disagreement. Two grasp families: contacts spread over an ellipsoid (hard: the full hull
+relative disagreement, and first the cost of the process' first call (numba compiles the loop, or
+loads it from its on-disk cache: delete ``drake_prosthesis/__pycache__/grasp_quality*.nb*`` to see
+the compile). Two grasp families: contacts spread over an ellipsoid (hard: the full hull
 has ~16 000 facets) and hand-like grasps (contacts clustered on five digits and the palm around a
 soup-can-sized cylinder). Target: <= 2 ms for 20 contacts x 8 edges.
 """
@@ -67,6 +69,9 @@ def main() -> int:
     print(f"{args.contacts} contacts x 8 edges = {8 * args.contacts} wrenches, mu={args.mu}, "
           f"{args.grasps} grasps per family; CPU cores available={cores}, OPENBLAS_NUM_THREADS={threads}")
     rng = np.random.default_rng(args.seed)
+    t = time.perf_counter()
+    ferrari_canny_l1(*ellipsoid_grasp(args.contacts, np.random.default_rng(args.seed + 1)), args.mu)
+    print(f"first call in this process (numba compile or cache load): {time.perf_counter() - t:.2f} s")
     ok = True
     for name, make in [("ellipsoid", ellipsoid_grasp), ("hand-like", hand_like_grasp)]:
         grasps = [make(args.contacts, rng) for _ in range(args.grasps)]

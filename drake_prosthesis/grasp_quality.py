@@ -1,4 +1,4 @@
-"""Ferrari-Canny grasp quality (the epsilon metric) as plain numpy.
+"""Ferrari-Canny grasp quality (the epsilon metric): numpy, and one loop compiled with numba.
 
 The thesis measures grasp quality with the epsilon metric of Ferrari and Canny (1992)
 (sections 3.1.4 and 4.3.4): the radius of the largest ball around the origin of wrench space that
@@ -12,8 +12,16 @@ about 16 000 facets). It grows an inner polytope from a simplex with the expandi
 inner polytope closest to the origin, ask for the support point of all wrenches in its normal
 direction, and stop when no wrench lies beyond that facet; then that facet is a facet of the full
 hull and, since the inner polytope lies inside the full hull, it is the closest one. The result is
-the exact minimum facet distance (to ~1e-11 relative), the same number a full Qhull hull gives
-(``ferrari_canny_l1_qhull``, kept as the reference and for benchmarks).
+the exact minimum facet distance (to ~1e-15 relative), the same number a full Qhull hull gives
+(``ferrari_canny_l1_qhull``, kept as the reference, for benchmarks, and as the fallback should the
+loop ever fail to certify a result).
+
+The loop (``_epa_loop``; for 160 wrenches ~10 insertions for hand-like grasps, ~24 for contacts
+spread over an ellipsoid, each replacing ~40 facets by ~80) is compiled with numba on the first call in a process, not at import: ~3.5 s, or ~0.5 s when numba's on-disk
+cache already holds it (``__pycache__`` beside this file, else the user-wide numba cache; with
+neither writable it compiles in memory each process). After that one call costs ~0.9-1.1 ms for
+contacts spread over an ellipsoid and ~0.55 ms for hand-like grasps (one core; a full Qhull hull:
+~90 ms); see ``benchmarks/bench_quality.py``.
 
 The thesis' robust variant (3.1.4, after Weisz and Allen 2012) averages epsilon over 50 hand poses
 perturbed by +/-10 mm and +/-10 deg: ``robust_epsilon``.
@@ -50,13 +58,11 @@ ROBUST_MAX_ROTATION_RAD = float(np.deg2rad(10.0))
 # "no wrench beyond the closest facet" test.
 _REL_TOL = 1e-11
 
-_INT64_MIN = np.iinfo(np.int64).min
-_ARANGE = np.arange(1 << 16)
-_ARANGE6 = 6 * _ARANGE
-_SENTINEL = _INT64_MIN + _ARANGE
-# Random 64-bit labels per wrench; a ridge is identified by the (wrapping) sum of its vertices'
-# labels, which is independent of vertex order. Collisions have probability ~1e-15 per call.
-_VERTEX_HASH = np.random.default_rng(20240601).integers(1, 2**62, size=1 << 16, dtype=np.int64)
+# Largest wrench count of the expanding-polytope method (ridge keys pack four indices base M into an
+# int64); larger sets go to Qhull.
+_MAX_WRENCHES = 1 << 15
+# Facet a of the initial simplex omits simplex vertex a.
+_SIMPLEX_FACES = np.array([[g for g in range(7) if g != f] for f in range(7)])
 
 
 @dataclass(frozen=True)
@@ -255,102 +261,274 @@ def _initial_simplex(w: np.ndarray) -> np.ndarray | None:
     return np.array(idx)
 
 
+# Status codes of the compiled loop (anything but _OK makes the caller fall back to Qhull).
+_OK, _LOST, _NO_CONVERGENCE, _FULL = 0, 1, 2, 3
+
+
+def _epa_loop(w, simplex, planes0, tol, cap):
+    """Expanding-polytope loop (compiled with numba on first use, see ``_epa_kernel``).
+
+    Facet ``f`` of the simplicial inner polytope is row ``f`` of ``plane`` (``[u, -b]``: unit
+    outward normal, minus the offset), its 6 vertex indices ``vert[f]`` and ``nbr[f, i]``, the
+    facet across the ridge opposite ``vert[f, i]``. Removed facets' slots are reused.
+
+    Returns ``(status, epsilon)``: ``_FULL`` when ``cap`` facet slots do not suffice, any other
+    status but ``_OK`` when it could not certify a result.
+    """
+    m = w.shape[0]
+    plane = np.empty((cap, 7))
+    vert = np.empty((cap, 6), np.int64)
+    nbr = np.empty((cap, 6), np.int64)
+    alive = np.zeros(cap, np.bool_)
+    stamp = np.zeros(cap, np.int64)  # insertion that last measured the facet's distance
+    dist = np.empty(cap)  # that distance
+    free = np.empty(cap, np.int64)  # stack of removed slots
+    nfree = 0
+    top = 7  # slots [0, top) have been used
+    for f in range(7):
+        for d in range(7):
+            plane[f, d] = planes0[f, d]
+        c = 0
+        for g in range(7):
+            if g != f:
+                vert[f, c] = simplex[g]
+                nbr[f, c] = g  # the facet omitting vertex g lies across the ridge opposite it
+                c += 1
+        alive[f] = True
+    # Work arrays for one insertion.
+    stack = np.empty(cap, np.int64)
+    h_vis = np.empty(cap, np.int64)  # horizon: visible facet, position of the ridge, hidden facet
+    h_pos = np.empty(cap, np.int64)
+    h_hid = np.empty(cap, np.int64)
+    h_back = np.empty(cap, np.int64)  # position of the ridge in the hidden facet
+    new_plane = np.empty((cap, 7))
+    new_vert = np.empty((cap, 6), np.int64)
+    new_id = np.empty(cap, np.int64)
+    h_j = np.empty(cap, np.int64)  # position of the new vertex in the new facet
+    size = 1024
+    while size < 2 * cap:
+        size *= 2
+    table_stamp = np.zeros(size, np.int64)  # hash table of ridges, valid where stamp == insertion
+    table_key = np.empty(size, np.int64)
+    table_ref = np.empty(size, np.int64)  # 6 * new facet + position, -1 once paired
+    for it in range(1, m + 2):
+        # Facet closest to the origin (largest -b; the origin may lie beyond it).
+        k = -1
+        best = -np.inf
+        for f in range(top):
+            if alive[f] and plane[f, 6] > best:
+                best = plane[f, 6]
+                k = f
+        # Support point of all wrenches along its normal.
+        j = 0
+        hmax = -np.inf
+        for i in range(m):
+            h = plane[k, 6]
+            for d in range(6):
+                h += plane[k, d] * w[i, d]
+            if h > hmax:
+                hmax = h
+                j = i
+        if hmax <= tol:  # nothing beyond facet k: it is a facet of the full hull, the closest one
+            offset = -plane[k, 6]
+            return _OK, (offset if offset > tol else 0.0)
+        # Facets visible from w_j (connected, from k), and the horizon ridges around them.
+        nvis = 0
+        kn = 0
+        stamp[k] = it
+        dist[k] = hmax
+        stack[0] = k
+        nstack = 1
+        while nstack > 0:
+            nstack -= 1
+            f = stack[nstack]
+            free[nfree + nvis] = f  # visible: its slot is freed below
+            nvis += 1
+            for c in range(6):
+                g = nbr[f, c]
+                if stamp[g] != it:
+                    stamp[g] = it
+                    s = plane[g, 6]
+                    for d in range(6):
+                        s += plane[g, d] * w[j, d]
+                    dist[g] = s
+                    if s > tol:
+                        stack[nstack] = g
+                        nstack += 1
+                if dist[g] <= tol:
+                    if kn == cap:
+                        return _FULL, 0.0
+                    h_vis[kn] = f
+                    h_pos[kn] = c
+                    h_hid[kn] = g
+                    h_back[kn] = -1
+                    for d in range(6):
+                        if nbr[g, d] == f:
+                            h_back[kn] = d
+                    if h_back[kn] < 0:
+                        return _LOST, 0.0
+                    kn += 1
+        if kn == 0:
+            return _LOST, 0.0
+        # New facet through each horizon ridge and w_j: the combination of the two planes meeting
+        # at the ridge that vanishes at w_j (no linear solve).
+        for t in range(kn):
+            a = h_vis[t]
+            b = h_hid[t]
+            da = dist[a]
+            db = dist[b]
+            nn = 0.0
+            for d in range(7):
+                x = plane[b, d] * da - plane[a, d] * db
+                new_plane[t, d] = x
+                if d < 6:
+                    nn += x * x
+            if not nn > 0.0:
+                return _LOST, 0.0
+            nn = np.sqrt(nn)
+            for d in range(7):
+                new_plane[t, d] /= nn
+            # Its vertices: the ridge's and w_j, kept in ascending order.
+            c = h_pos[t]
+            p = 0
+            pj = 5
+            for d in range(6):
+                if d != c:
+                    u = vert[a, d]
+                    if pj == 5 and j < u:
+                        pj = p
+                        p += 1
+                    new_vert[t, p] = u
+                    p += 1
+            new_vert[t, pj] = j
+            h_j[t] = pj
+        # The visible facets' data is read; free their slots, then place the new facets.
+        for t in range(nfree, nfree + nvis):
+            alive[free[t]] = False
+        nfree += nvis
+        if kn > nfree + cap - top:
+            return _FULL, 0.0
+        for t in range(kn):
+            if nfree > 0:
+                nfree -= 1
+                f = free[nfree]
+            else:
+                f = top
+                top += 1
+            new_id[t] = f
+            b = h_hid[t]
+            for d in range(7):
+                plane[f, d] = new_plane[t, d]
+            for d in range(6):
+                vert[f, d] = new_vert[t, d]
+            nbr[f, h_j[t]] = b
+            alive[f] = True
+            stamp[f] = it
+            dist[f] = 0.0
+            nbr[b, h_back[t]] = f  # the hidden facet now borders the new facet across that ridge
+        # Neighbours among the new facets: new facet t's ridge opposite vertex i (i != h_j[t])
+        # holds w_j and four horizon vertices; key those four (ascending, packed base m: exact) and
+        # pair the two new facets with the same key through an open-addressing hash table.
+        tsize = 16
+        while tsize < 16 * kn:
+            tsize *= 2
+        if tsize > size:
+            return _FULL, 0.0
+        mask = tsize - 1
+        npair = 0
+        for t in range(kn):
+            f = new_id[t]
+            c = h_j[t]
+            for i in range(6):
+                if i == c:
+                    continue
+                key = 0
+                for d in range(6):
+                    if d != i and d != c:
+                        key = key * m + vert[f, d]
+                h = (key ^ (key >> 13) ^ (key >> 29) ^ (key >> 43)) & mask  # no overflow
+                while True:
+                    if table_stamp[h] != it:  # free slot: first facet with this ridge
+                        table_stamp[h] = it
+                        table_key[h] = key
+                        table_ref[h] = 6 * t + i
+                        break
+                    if table_key[h] == key:  # second facet: link the two
+                        r = table_ref[h]
+                        if r < 0:  # a third facet on one ridge
+                            return _LOST, 0.0
+                        table_ref[h] = -1
+                        g = new_id[r // 6]
+                        nbr[f, i] = g
+                        nbr[g, r % 6] = f
+                        npair += 1
+                        break
+                    h = (h + 1) & mask
+        if 2 * npair != 5 * kn:  # some ridge has a single facet
+            return _LOST, 0.0
+    return _NO_CONVERGENCE, 0.0
+
+
+_KERNEL = None
+
+
+def _epa_kernel():
+    """``_epa_loop`` compiled by numba, built on first use (importing this module compiles nothing).
+
+    Compiled once per process, or loaded from numba's on-disk cache (``__pycache__`` beside this
+    file, or the user-wide numba cache when that is not writable); where no cache directory is
+    writable it is compiled in memory, silently.
+    """
+    global _KERNEL
+    if _KERNEL is None:
+        import numba
+
+        sig = "Tuple((int64, float64))(float64[:, ::1], int64[::1], float64[:, ::1], float64, int64)"
+        try:
+            _KERNEL = numba.njit(sig, cache=True, nogil=True)(_epa_loop)
+        except RuntimeError:  # "cannot cache function ...: no locator available"
+            _KERNEL = numba.njit(sig, cache=False, nogil=True)(_epa_loop)
+    return _KERNEL
+
+
 def _epa_epsilon(
-    w: np.ndarray, rel_tol: float = _REL_TOL, simplex: np.ndarray | None = None
+    w: np.ndarray,
+    rel_tol: float = _REL_TOL,
+    simplex: np.ndarray | None = None,
+    cap: int | None = None,
 ) -> float:
     """Minimum origin-to-facet distance of conv(w) (0 if the origin is not strictly inside).
 
-    Expanding-polytope method on a simplicial inner polytope. Facet ``f`` is column ``f`` of
-    ``planes``, ``[u, -b]`` (unit outward normal ``u``, offset ``b``; one contiguous row of offsets,
-    and one product gives every facet's distance to a wrench), with its 6 vertex indices and the
-    neighbour across each vertex. Removed facets get offset ``+inf``. Raises RuntimeError when it
-    cannot certify a result.
+    Expanding-polytope method on a simplicial inner polytope (``_epa_loop``, compiled); ``cap``
+    facet slots to start with, grown as needed. Raises RuntimeError when it cannot certify a result.
     """
     m = len(w)
-    if m > len(_VERTEX_HASH):
+    if m > _MAX_WRENCHES:
         raise RuntimeError("too many wrenches for the expanding-polytope method")
     if simplex is None:
         simplex = _initial_simplex(w)
     if simplex is None:  # wrenches do not span 6-D affinely: origin cannot be interior
         return 0.0
-    cap = 256 + 60 * m
-    wa = np.empty((m, 7))
-    wa[:, :6] = w
-    wa[:, 6] = 1.0
+    w = np.ascontiguousarray(w, dtype=float)
+    simplex = np.sort(np.asarray(simplex, dtype=np.int64))  # vertex rows are kept ascending
     centre = w[simplex].mean(axis=0)
-    verts = np.empty((cap, 6), np.int64)
-    nbrs = np.empty((cap, 6), np.int64)
-    planes = np.empty((7, cap))  # column f: [u_f, -b_f]
-    where = {int(v): i for i, v in enumerate(simplex)}
-    for f in range(7):
-        verts[f] = np.delete(simplex, f)
-        nbrs[f] = [where[int(v)] for v in verts[f]]
-    rel = w[verts[:7]] - centre
-    n = np.linalg.solve(rel, np.ones((7, 6, 1)))[..., 0]
+    # Facet planes of the simplex: n . (x - centre) = 1 on each facet, outward since the centre is in.
+    n = np.linalg.solve(w[simplex[_SIMPLEX_FACES]] - centre, np.ones((7, 6, 1)))[..., 0]
     norm = np.sqrt(np.einsum("ij,ij->i", n, n))
-    planes[:6, :7] = (n / norm[:, None]).T
-    planes[6, :7] = -(n @ centre + 1.0) / norm
-    neg_offset = planes[6]
-    nbrs_flat = nbrs.reshape(-1)
-    labels = _VERTEX_HASH[:m]
+    planes0 = np.empty((7, 7))
+    planes0[:, :6] = n / norm[:, None]
+    planes0[:, 6] = -(n @ centre + 1.0) / norm
     tol = rel_tol * float(np.abs(w).max())
-    nf = nalive = 7
-    for _ in range(m + 1):
-        k = neg_offset[:nf].argmax()  # facet closest to the origin (or origin beyond it)
-        heights = wa @ planes[:, k]
-        j = heights.argmax()
-        if heights[j] <= tol:  # no wrench beyond facet k: it is a facet of the full hull
-            offset = -float(neg_offset[k])
-            return offset if offset > tol else 0.0
-        dist = wa[j] @ planes[:, :nf]
-        visible = dist > tol
-        vis = visible.nonzero()[0]
-        nb = nbrs.take(vis, 0)
-        ai, ci = (dist.take(nb) <= tol).nonzero()
-        a_f = vis.take(ai)  # visible facet on the horizon
-        b_f = nb[ai, ci]  # hidden facet across the horizon ridge
-        kn = len(a_f)
-        nf2 = nf + kn
-        if nf2 > cap or kn == 0:
-            raise RuntimeError("expanding-polytope method lost consistency")
-        # New facet through the horizon ridge and w_j: its plane is the combination of the two
-        # planes meeting at the ridge that vanishes at w_j.
-        new = planes.take(b_f, 1)
-        new *= dist.take(a_f)
-        new -= planes.take(a_f, 1) * dist.take(b_f)
-        nn = new[:6]
-        new /= np.sqrt(np.einsum("ij,ij->j", nn, nn))
-        planes[:, nf:nf2] = new
-        base = nf * 6
-        hpos = _ARANGE6[:kn] + ci  # horizon column of each new facet, flat within the block
-        new_verts = verts.take(a_f, 0)
-        new_verts.reshape(-1)[hpos] = j
-        verts[nf:nf2] = new_verts
-        ids = _ARANGE[nf:nf2]
-        # The hidden facet's neighbour across the ridge becomes the new facet.
-        nbrs_flat[b_f * 6 + (nbrs.take(b_f, 0) == a_f[:, None]).argmax(1)] = ids
-        # Neighbours among the new facets: match the ridges that contain w_j by label sum.
-        h = labels.take(new_verts)
-        keys = h.sum(1)[:, None] - h
-        keys.reshape(-1)[hpos] = _SENTINEL[:kn]
-        order = keys.reshape(-1).argsort()[kn:]
-        a0 = order[0::2]
-        a1 = order[1::2]
-        nbrs_flat[base + a0] = a1 // 6 + nf
-        nbrs_flat[base + a1] = a0 // 6 + nf
-        nbrs_flat[base + hpos] = b_f
-        neg_offset[vis] = -np.inf  # removed: never closest, and its distance to any wrench is -inf
-        nf = nf2
-        nalive += kn - len(vis)
-        if nf > 2 * nalive + 512:  # drop dead facets so the scans stay short
-            keep = (neg_offset[:nf] > -np.inf).nonzero()[0]
-            remap = np.empty(nf, np.int64)
-            remap[keep] = _ARANGE[: len(keep)]
-            nf = len(keep)
-            planes[:, :nf] = planes.take(keep, 1)
-            verts[:nf] = verts.take(keep, 0)
-            nbrs[:nf] = remap.take(nbrs.take(keep, 0))
-    raise RuntimeError("expanding-polytope method did not converge")
+    kernel = _epa_kernel()
+    cap = 256 + 16 * m if cap is None else int(cap)
+    while True:
+        status, eps = kernel(w, simplex, planes0, tol, cap)
+        if status == _FULL and cap < (1 << 24):
+            cap *= 4
+            continue
+        if status != _OK:
+            raise RuntimeError(f"expanding-polytope method failed (status {status})")
+        return float(eps)
 
 
 def _qhull_epsilon(w: np.ndarray) -> float:

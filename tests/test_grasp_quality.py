@@ -109,6 +109,94 @@ def test_agrees_with_full_hull_on_random_grasps():
     assert ferrari_canny_l1(p, n, 0.5) == pytest.approx(ferrari_canny_l1_qhull(p, n, 0.5), rel=1e-9)
 
 
+def hand_like_grasp(n, rng, radius=0.033):
+    """Contacts clustered around a thumb, four fingers and the palm on a cylinder (as the benchmark)."""
+    centres = np.deg2rad([180.0, -40.0, -10.0, 20.0, 50.0, 0.0])
+    heights = np.array([0.0, 0.03, 0.01, -0.01, -0.03, 0.0])
+    digit = rng.integers(0, len(centres), size=n)
+    az = centres[digit] + rng.normal(scale=0.15, size=n)
+    z = heights[digit] + rng.normal(scale=0.01, size=n)
+    return np.c_[radius * np.cos(az), radius * np.sin(az), z], -np.c_[np.cos(az), np.sin(az), np.zeros(n)]
+
+
+def test_expanding_polytope_certifies_without_falling_back_to_qhull():
+    # _epa_epsilon raises instead of falling back, so this checks the compiled loop itself.
+    from drake_prosthesis.grasp_quality import _epa_epsilon, _qhull_epsilon
+
+    rng = np.random.default_rng(11)
+    closed = 0
+    for make, count, mu, edges in [
+        (ellipsoid_grasp, 20, 0.5, 8), (ellipsoid_grasp, 8, 0.3, 4), (ellipsoid_grasp, 30, 1.0, 8),
+        (hand_like_grasp, 20, 0.5, 8), (hand_like_grasp, 12, 0.8, 6),
+    ]:
+        for _ in range(3):
+            w = primitive_wrenches(*make(count, rng), mu, num_edges=edges)
+            ref = _qhull_epsilon(w)
+            closed += ref > 0
+            assert _epa_epsilon(w) == pytest.approx(ref, rel=1e-9)
+    assert closed >= 12  # mostly force-closure grasps (a positive epsilon to agree on)
+
+
+def test_expanding_polytope_known_answers():
+    # Cross-polytope conv(+-e_i): facets at 1/sqrt(6); cube conv({-1, 1}^6): facets at 1. Epsilon
+    # is unchanged by an orthogonal map of wrench space.
+    rng = np.random.default_rng(12)
+    cube = np.array(np.meshgrid(*[[-1.0, 1.0]] * 6)).reshape(6, -1).T
+    q, _ = np.linalg.qr(rng.normal(size=(6, 6)))
+    for w, eps in [(np.vstack([np.eye(6), -np.eye(6)]), 6**-0.5), (cube, 1.0)]:
+        assert wrench_hull_epsilon(w) == pytest.approx(eps, rel=1e-12)
+        assert wrench_hull_epsilon(w @ q.T) == pytest.approx(eps, rel=1e-12)
+        # Shifted by half a unit along one axis, the nearest facet comes closer by half.
+        assert wrench_hull_epsilon(w + 0.5 * np.eye(6)[2]) == pytest.approx(0.5 * eps, rel=1e-12)
+
+
+def test_expanding_polytope_origin_outside_and_small_capacity():
+    from drake_prosthesis.grasp_quality import _epa_epsilon, _qhull_epsilon
+
+    rng = np.random.default_rng(13)
+    w = primitive_wrenches(*ellipsoid_grasp(20, rng), 0.5)
+    eps = _epa_epsilon(w)
+    assert _epa_epsilon(w, cap=8) == eps  # facet storage grows from 8 slots, same result
+    shifted = w + 2.0 * np.abs(w).max() * np.eye(6)[0]  # origin well outside the hull
+    assert _epa_epsilon(shifted) == 0.0 == _qhull_epsilon(shifted)
+
+
+def test_import_compiles_nothing():
+    import subprocess
+    import sys
+
+    code = "import sys, drake_prosthesis.grasp_quality; assert 'numba' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.mark.slow
+def test_compiles_in_memory_when_no_cache_directory_is_writable(monkeypatch):
+    # A read-only install with no writable user cache: numba refuses cache=True with a
+    # RuntimeError; the kernel is then compiled in memory, with no warning reaching the user.
+    import warnings
+
+    import numba
+
+    import drake_prosthesis.grasp_quality as gq
+
+    real_njit = numba.njit
+
+    def njit_without_cache(*args, cache=False, **kwargs):
+        if cache:
+            raise RuntimeError("cannot cache function '_epa_loop': no locator available")
+        return real_njit(*args, **kwargs)
+
+    monkeypatch.setattr(numba, "njit", njit_without_cache)
+    monkeypatch.setattr(gq, "_KERNEL", None)
+    p, n = ellipsoid_grasp(20, np.random.default_rng(14))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        eps = gq.wrench_hull_epsilon(primitive_wrenches(p, n, 0.5))
+    assert type(gq._KERNEL._cache).__name__ == "NullCache"
+    monkeypatch.setattr(gq, "_KERNEL", None)  # do not leave the uncached kernel behind
+    assert eps == pytest.approx(ferrari_canny_l1_qhull(p, n, 0.5), rel=1e-9)
+
+
 def test_one_sided_grasp_is_zero_not_nan():
     # All contacts on a polar cap, every cone pointing downwards: no wrench can push the object up,
     # so the origin is outside the hull.
