@@ -43,6 +43,7 @@ __all__ = [
     "primitive_wrenches",
     "wrench_hull_epsilon",
     "ferrari_canny_l1",
+    "warm_up",
     "ferrari_canny_l1_qhull",
     "robust_epsilon",
     "perturb_grasp",
@@ -489,6 +490,12 @@ def _epa_kernel():
         except RuntimeError:  # "cannot cache function ...: no locator available"
             _KERNEL = numba.njit(sig, cache=False, nogil=True)(_epa_loop)
     return _KERNEL
+
+
+def warm_up() -> None:
+    """Compile the expanding-polytope loop now (or load it from numba's cache: ~0.5 s, ~3.5 s
+    uncached) instead of on the first epsilon call, e.g. before timing a simulation."""
+    _epa_kernel()
 
 
 def _epa_epsilon(

@@ -27,7 +27,7 @@ from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, ModelInstanceIndex, RigidBody
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
-from drake_prosthesis.grasp_quality import ferrari_canny_l1
+from drake_prosthesis.grasp_quality import ferrari_canny_l1, warm_up
 
 __all__ = ["GraspQualityParams", "GraspQuality"]
 
@@ -132,6 +132,7 @@ class GraspQuality(LeafSystem):
         if self._object in self._hand:
             raise ValueError(f"object body {body.name()!r} is also listed as a hand body")
         self._p_BoBcm_B = np.asarray(body.default_com(), dtype=float)
+        warm_up()  # compile the epsilon loop at build time, not during the simulation
         # Geometry -> role map for hydroelastic surfaces (which report geometry ids, not bodies).
         self._geometry_role: dict = {}
         if plant.geometry_source_is_registered():
