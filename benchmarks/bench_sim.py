@@ -9,7 +9,7 @@ process, so the ratios compare like with like on the same machine state:
 * ``cpp``: the same plant driven only by Drake C++ primitives (P position loop, velocity cap,
   P velocity loop, current limit), no Python system in the loop.
 
-Usage: .venv/bin/python benchmarks/bench_sim.py [--modes fast fidelity] [--repeats 2]
+Usage: .venv/bin/python benchmarks/bench_sim.py [--modes fast fidelity] [--repeats 2] [--step S]
 Pin to one core for the "one core" figure: taskset -c 0 .venv/bin/python benchmarks/bench_sim.py
 """
 
@@ -22,9 +22,12 @@ from drake_prosthesis.scenario import scripted_scenario_path, load_scenario
 from drake_prosthesis.simulate import run_scenario
 
 
-def rtf(mode: str, controller: str, monitors: bool, repeats: int) -> tuple[float, int]:
+def rtf(mode: str, controller: str, monitors: bool, repeats: int,
+        step: float | None = None) -> tuple[float, int]:
     s = load_scenario(scripted_scenario_path())
     s.contact_mode = mode
+    if step is not None:
+        s.time_step = step
     best = 0.0
     score = -1
     for _ in range(repeats):
@@ -38,6 +41,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--modes", nargs="+", default=["fast", "fidelity"])
     ap.add_argument("--repeats", type=int, default=2, help="runs per variant; the best is kept")
+    ap.add_argument("--step", type=float, default=None,
+                    help="plant time step, s (default: the contact mode's, 2 ms fast / 1 ms fidelity)")
     args = ap.parse_args()
     print(f"{'mode':9s} {'variant':22s} {'RTF':>7s} {'score':>5s}")
     for mode in args.modes:
@@ -46,7 +51,7 @@ def main() -> None:
         for name, controller, monitors in (("python", "python", True),
                                            ("python, no monitors", "python", False),
                                            ("cpp", "cpp", False)):
-            results[name] = rtf(mode, controller, monitors, reps)
+            results[name] = rtf(mode, controller, monitors, reps, args.step)
             print(f"{mode:9s} {name:22s} {results[name][0]:7.2f} {results[name][1]:5d}", flush=True)
         print(f"{mode:9s} ratio cpp/python (full diagram) = {results['cpp'][0] / results['python'][0]:.2f}; "
               f"cpp/python (controllers only) = {results['cpp'][0] / results['python, no monitors'][0]:.2f}")
