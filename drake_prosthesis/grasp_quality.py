@@ -584,6 +584,15 @@ def wrench_hull_epsilon(wrenches: np.ndarray) -> float:
     return float(eps)
 
 
+def _grasp_wrenches(points, normals, mu, num_edges, torque_scale) -> np.ndarray | None:
+    """Wrenches whose hull defines epsilon (validated input); None for a grasp without contacts."""
+    if len(points) == 0:
+        return None
+    if mu == 0.0:  # frictionless: each cone collapses to its normal wrench
+        num_edges = 1
+    return _primitive_wrenches(points, normals, mu, num_edges, torque_scale)
+
+
 def ferrari_canny_l1(
     points: np.ndarray,
     normals: np.ndarray,
@@ -618,12 +627,8 @@ def ferrari_canny_l1(
     ValueError
         On wrong shapes, NaN or infinite values, non-unit normals, ``mu < 0`` or bad ``num_edges``.
     """
-    points, normals, mu, num_edges, torque_scale = _validate(points, normals, mu, num_edges, torque_scale)
-    if len(points) == 0:
-        return 0.0
-    if mu == 0.0:  # frictionless: each cone collapses to its normal wrench
-        num_edges = 1
-    return wrench_hull_epsilon(_primitive_wrenches(points, normals, mu, num_edges, torque_scale))
+    w = _grasp_wrenches(*_validate(points, normals, mu, num_edges, torque_scale))
+    return 0.0 if w is None else wrench_hull_epsilon(w)
 
 
 def ferrari_canny_l1_qhull(
@@ -634,12 +639,8 @@ def ferrari_canny_l1_qhull(
     torque_scale: float | None = None,
 ) -> float:
     """Same as :func:`ferrari_canny_l1` computed from the full Qhull hull (slow reference)."""
-    points, normals, mu, num_edges, torque_scale = _validate(points, normals, mu, num_edges, torque_scale)
-    if len(points) == 0:
-        return 0.0
-    if mu == 0.0:
-        num_edges = 1
-    return _qhull_epsilon(_primitive_wrenches(points, normals, mu, num_edges, torque_scale))
+    w = _grasp_wrenches(*_validate(points, normals, mu, num_edges, torque_scale))
+    return 0.0 if w is None else _qhull_epsilon(w)
 
 
 def _random_rotations(rng: np.random.Generator, n: int, max_angle: float) -> np.ndarray:
