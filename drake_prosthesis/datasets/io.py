@@ -10,6 +10,7 @@ documented in ``docs/datasets.md``. :func:`load` validates everything and raises
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 from pathlib import Path
 from typing import Union
@@ -118,19 +119,19 @@ def save(data: AnyData, path: str | Path) -> Path:
             arrays[k] = np.asarray([getattr(t, k) for t in trials],
                                    dtype=typ if typ is not str else "U")
     _validate_arrays(kind, arrays, n_items, str(npz_path))
-    with open(npz_path, "wb") as fh:
-        np.savez_compressed(fh, **arrays)
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    npz_bytes = buf.getvalue()
+    npz_path.write_bytes(npz_bytes)
     meta = dict(data.metadata)
     names_key, names = _NAMES[kind]
     meta.setdefault(names_key, list(names))
-    if kind == "prosthesis_demos":
-        meta.setdefault("joint_names", list(GLOVE_JOINTS_16))
     units = {k: u for k, (_, u) in _SAMPLE_ARRAYS[kind].items()}
     units.update(meta.get("units", {}))
     meta.update({
         "format": FORMAT, "format_version": FORMAT_VERSION, "kind": kind,
         "units": units, "count": n_items,
-        "npz_sha256": hashlib.sha256(npz_path.read_bytes()).hexdigest(),
+        "npz_sha256": hashlib.sha256(npz_bytes).hexdigest(),
     })
     meta.setdefault("synthetic", False)
     json_path.write_text(json.dumps(_jsonable(meta), indent=1, sort_keys=True))
@@ -244,7 +245,7 @@ def load(path: str | Path, verify_hash: bool = True) -> AnyData:
         raise DataFormatError(f"{where}: contents do not match the sidecar's npz_sha256 "
                               "(file changed or truncated)")
     try:
-        with np.load(npz_path, allow_pickle=False) as z:
+        with np.load(io.BytesIO(raw), allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
     except Exception as err:  # noqa: BLE001 - any unreadable archive
         raise DataFormatError(f"{where}: not a readable NPZ archive ({err})") from None
