@@ -140,34 +140,34 @@ class ProsthesisDemo:
     repetition: int = 0
 
 
+class _TrialSet:
+    """Base of the trial-list containers: ``len()`` is the number of trials."""
+
+    trials: list
+
+    def __len__(self) -> int:
+        return len(self.trials)
+
+
 @dataclass
-class KinematicGraspData:
+class KinematicGraspData(_TrialSet):
     """The kinematic grasp study: ``trials`` and ``metadata``."""
 
     trials: list[KinematicTrial]
     metadata: dict = field(default_factory=dict)
 
-    def __len__(self) -> int:
-        return len(self.trials)
-
 
 @dataclass
-class HandoverForceData:
+class HandoverForceData(_TrialSet):
     """The handover force study: ``trials`` and ``metadata``."""
 
     trials: list[ForceTrial]
     metadata: dict = field(default_factory=dict)
 
-    def __len__(self) -> int:
-        return len(self.trials)
-
 
 @dataclass
-class ProsthesisDemoData:
+class ProsthesisDemoData(_TrialSet):
     """Demonstrations for the human grasp database: ``trials`` and ``metadata``."""
 
     trials: list[ProsthesisDemo]
     metadata: dict = field(default_factory=dict)
-
-    def __len__(self) -> int:
-        return len(self.trials)

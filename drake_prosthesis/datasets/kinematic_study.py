@@ -51,7 +51,6 @@ TYPE_OBJECT_PAIRS: list[tuple[str, str]] = [
     ("large diameter", "water glass"), ("small diameter", "spoon"),
     ("power disk", "jar lid"), ("medium wrap", "water glass"),
 ]
-_TOP_ONLY = {"sphere", "disk"}  # flat-lying or round objects are approached from above
 
 
 def _approaches(obj_name: str, grasp: str) -> tuple[str, ...]:
