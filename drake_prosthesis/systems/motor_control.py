@@ -171,12 +171,13 @@ class CascadedMotorController(LeafSystem):
                     m.current_limit, m.integral_limit, m.torque_constant * 1e-3) for m in motors]
 
     def _update(self, context, discrete_state):
-        cmd = self.command_port.Eval(context)
-        pos = self.position_port.Eval(context)
-        vel = self.velocity_port.Eval(context)
-        eff = self.effort_limit_port.Eval(context) if self.effort_limit_port.HasValue(context) else None
+        # Python floats: scalar arithmetic on numpy elements costs several times more.
+        cmd = self.command_port.Eval(context).tolist()
+        pos = self.position_port.Eval(context).tolist()
+        vel = self.velocity_port.Eval(context).tolist()
+        eff = self.effort_limit_port.Eval(context).tolist() if self.effort_limit_port.HasValue(context) else None
         n = self.n
-        memory = context.get_discrete_state(self._memory).value()
+        memory = context.get_discrete_state(self._memory).value().tolist()
         integral = memory[:n]
         target = memory[3 * n:]
         out_i, out_tau, out_cur, out_v, out_t = [], [], [], [], []
