@@ -27,7 +27,8 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 from scipy import signal, special
 
-from drake_prosthesis.systems.sensor_signal import FrameFilter
+from drake_prosthesis.systems.sensor_signal import BLOCK as _BLOCK
+from drake_prosthesis.systems.sensor_signal import CounterNoise, FrameFilter
 
 FLEXOR, EXTENSOR = 0, 1
 CHANNELS = ("flexor", "extensor")
@@ -39,9 +40,6 @@ NO_COMMAND, FLEXOR_PULSE, EXTENSOR_PULSE, CO_CONTRACTION = 0, 1, 2, 3
 FAULT_NAN, FAULT_SATURATION, FAULT_FLAT, FAULT_ARTIFACT = 1, 2, 4, 8
 
 FAULT_KINDS = ("lift_off_flat", "lift_off_saturated", "motion_artifact", "nan", "gain_drift")
-
-_BLOCK = 1024  # samples per noise block; see EmgSource._noise
-_COUNTER_OFFSET = 1 << 20  # keeps Philox counters non-negative for the first frame at t = 0
 
 
 @dataclass
@@ -174,6 +172,7 @@ class EmgSource(LeafSystem):
         c = p.crosstalk
         self._mix = np.array([[1.0, c], [c, 1.0]])
         self._mvc = np.asarray(p.mvc_rms_v, float)
+        self._white = CounterNoise(p.seed, 0x454D47, 5)  # muscle 2, baseline 2, NaN-loss draw 1
         self._cache: dict[int, np.ndarray] = {}
 
         self._act_port = self.DeclareVectorInputPort("muscle_activation", 2)
@@ -195,12 +194,7 @@ class EmgSource(LeafSystem):
         if got is not None:
             return got
 
-        def white(k: int) -> np.ndarray:
-            bitgen = np.random.Philox(key=[int(self.params.seed) & 0xFFFFFFFFFFFFFFFF, 0x454D47],
-                                      counter=[k + _COUNTER_OFFSET, 0, 0, 0])
-            return np.random.Generator(bitgen).standard_normal((_BLOCK, 5))
-
-        w_prev, w = white(block - 1), white(block)
+        w_prev, w = self._white.block(block - 1), self._white.block(block)
         muscle = signal.sosfilt(self._sos, np.vstack([w_prev[:, :2], w[:, :2]]), axis=0)[_BLOCK:]
         out = np.empty((_BLOCK, 5))
         out[:, :2] = muscle / self._noise_gain

@@ -20,7 +20,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import signal
 
-_BLOCK = 1024
+BLOCK = 1024
+"""Samples per block of draws (one Philox generator each)."""
 _OFFSET = 1 << 20  # keeps counters non-negative for samples at small negative indices
 
 
@@ -47,12 +48,13 @@ class CounterNoise:
         self._kind = kind
         self._cache: dict[int, np.ndarray] = {}
 
-    def _block(self, b: int) -> np.ndarray:
+    def block(self, b: int) -> np.ndarray:
+        """Draws of samples ``b * BLOCK`` to ``(b + 1) * BLOCK - 1``, shape (BLOCK, width); do not modify."""
         got = self._cache.get(b)
         if got is None:
             gen = np.random.Generator(np.random.Philox(key=self._key, counter=[b + _OFFSET, 0, 0, 0]))
-            got = (gen.standard_normal((_BLOCK, self._width)) if self._kind == "normal"
-                   else gen.random((_BLOCK, self._width)))
+            got = (gen.standard_normal((BLOCK, self._width)) if self._kind == "normal"
+                   else gen.random((BLOCK, self._width)))
             if len(self._cache) > 8:
                 self._cache.clear()
             self._cache[b] = got
@@ -60,8 +62,8 @@ class CounterNoise:
 
     def at(self, k: int) -> np.ndarray:
         """Draws of sample ``k``, shape (width,)."""
-        b, i = divmod(int(k), _BLOCK)
-        return self._block(b)[i]
+        b, i = divmod(int(k), BLOCK)
+        return self.block(b)[i]
 
     def constant(self) -> np.ndarray:
         """Draws that do not change with time (e.g. a sensor's bias), shape (width,)."""
