@@ -144,6 +144,14 @@ class _Memory:
     accepted_commands: int = 0   # EMG commands that changed the state
     history: list = field(default_factory=list)  # (time, state) transitions
 
+    def __deepcopy__(self, memo):
+        # Drake clones abstract state (deepcopy) on every update. All fields but ``history`` are
+        # immutable scalars and ``history`` holds immutable tuples, so a shallow copy with its
+        # own list is a deep copy, without deepcopy's per-field walk.
+        m = copy.copy(self)
+        m.history = list(self.history)
+        return m
+
 
 class SemiAutonomousController(LeafSystem):
     """SAC / SAP grasp suggestion and execution FSM (thesis 5.4.1, Fig. 5.6).
