@@ -23,6 +23,7 @@ from typing import Sequence
 import numpy as np
 
 from drake_prosthesis.errors import UserError
+from drake_prosthesis.synergies.kinematic import n_components_for
 
 N_PADS = 18
 """Number of pressure pads (thesis Fig. 4.1)."""
@@ -360,13 +361,12 @@ class StaticForceSynergies:
         signs[signs == 0] = 1.0
         self.all_components_ = vt * signs[:, None]
         if self.n_synergies is None:
-            k = int(np.searchsorted(self.cumulative_explained_variance_,
-                                    self.variance_threshold - 1e-12) + 1)
+            k = n_components_for(self.explained_variance_ratio_, self.variance_threshold)
         else:
             k = int(self.n_synergies)
             if not 1 <= k <= N_PADS:
                 raise UserError(f"n_synergies must be in 1..{N_PADS}, got {k}")
-        self.n_synergies_ = min(k, N_PADS)
+        self.n_synergies_ = k
         self.components_ = self.all_components_[: self.n_synergies_]
         return self
 
@@ -377,7 +377,7 @@ class StaticForceSynergies:
     def n_for_variance(self, fraction: float) -> int:
         """Smallest number of synergies explaining at least ``fraction`` of the variance."""
         self._check_fitted()
-        return int(np.searchsorted(self.cumulative_explained_variance_, fraction - 1e-12) + 1)
+        return n_components_for(self.explained_variance_ratio_, fraction)
 
     def transform(self, forces: np.ndarray) -> np.ndarray:
         """Synergy values s = W (f - mean): (n, 18) N -> (n, k)."""
