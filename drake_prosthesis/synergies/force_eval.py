@@ -191,7 +191,8 @@ def compare_epsilon(
 # figures (PNG; matplotlib imported only when plotting)
 
 
-def _figure(path, figsize=(7, 4.5)):
+def _pyplot(path):
+    """pyplot on the Agg backend, with the folder of ``path`` created."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -200,6 +201,11 @@ def _figure(path, figsize=(7, 4.5)):
     from pathlib import Path
 
     Path(path).parent.mkdir(parents=True, exist_ok=True)
+    return plt
+
+
+def _figure(path, figsize=(7, 4.5)):
+    plt = _pyplot(path)
     fig, ax = plt.subplots(figsize=figsize)
     return plt, fig, ax
 
@@ -264,14 +270,7 @@ def plot_mean_synergies(mean_by_type: dict, path, source: str = "synthetic") -> 
 
 def plot_gmr(temporal, types, path, n_show: int = 3, source: str = "synthetic") -> None:
     """GMR expectation +/- one standard deviation over time per type (thesis Fig. 4.10)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from pathlib import Path
-
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    plt = _pyplot(path)
     n_show = min(n_show, temporal.n_synergies_)
     fig, axes = plt.subplots(1, n_show, figsize=(4 * n_show, 3.6), squeeze=False)
     t = temporal.time_grid_
@@ -321,14 +320,7 @@ def plot_reproduction(err_static, err_dynamic, types, path, source: str = "synth
 
 def plot_generated(demo, static_gen, dynamic_gen, pads, grasp_type, path) -> None:
     """Generated temporal force patterns of one type vs a demonstration (thesis Fig. 4.16)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from pathlib import Path
-
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    plt = _pyplot(path)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     t = np.linspace(0, 1, demo.shape[0])
     active = np.flatnonzero(np.maximum(demo.max(0), np.maximum(static_gen.max(0),
@@ -367,14 +359,7 @@ def plot_synergy_trajectories(trajectories, grasp_types, types, path, title: str
     trajectories : (n, T, k) synergy trajectories (k = 1: nothing is drawn).
     grasp_types : (n,) labels; ``types`` are the ones drawn, ``per_type`` demonstrations each.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from pathlib import Path
-
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    plt = _pyplot(path)
     s = np.asarray(trajectories)
     if s.shape[-1] < 2:
         return
