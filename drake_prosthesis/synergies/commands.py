@@ -183,7 +183,7 @@ def _cmd_postural(args) -> int:
     torch.set_num_threads(args.threads)
     data = _load_or_generate(args, "StaticGraspData", "generate_static_study")
     X, types = data.postures, np.asarray(data.grasp_type).astype(str)
-    eta = data.object_diameter_m / data.hand_length_m
+    eta = data.normalized_diameter()
     source = _synthetic_label(data)
     metrics = _Metrics(out / "metrics.json", {
         "trained_on": source, "n_postures": len(X), "data_hash": P.data_hash(X, types, eta),
@@ -416,16 +416,14 @@ def _cmd_kinematic(args) -> int:
     lib = SynergyPrimitiveLibrary(n_basis=args.n_basis).fit(times, S, labels)
     prim_err = np.zeros(joints[0].shape[1])
     syn_err = np.zeros_like(prim_err)
-    n = 0
-    for t, s, q in zip(times, S, joints):
-        scale = ks.scale_
-        rec_p = ks.inverse_transform(lib[labels[n]].reproduce(t, s))
+    scale = ks.scale_
+    for t, s, q, label in zip(times, S, joints, labels):
+        rec_p = ks.inverse_transform(lib[label].reproduce(t, s))
         rec_s = ks.inverse_transform(s)
         prim_err += 100 * np.mean(np.abs(rec_p - q), axis=0) / scale
         syn_err += 100 * np.mean(np.abs(rec_s - q), axis=0) / scale
-        n += 1
-    prim_err /= n
-    syn_err /= n
+    prim_err /= len(trials)
+    syn_err /= len(trials)
     spec = lib.specificity(times, S, labels)
     metrics["synergy_primitives"] = {
         "library": primitives_summary(lib),

@@ -232,10 +232,9 @@ def run_force_pipeline(
         "data": {"source": tag, "n_grasps": len(labels), "n_grasp_types": len(set(labels)),
                  **study.description},
         "note": ("'ours_synthetic' values come from synthetic data and do not reproduce the "
-                 "thesis' human recordings" if study.synthetic else "values from recorded data"),
+                 "thesis' human recordings" if study.synthetic else
+                 "values from the given recordings; key name kept for a stable schema"),
     }
-    if not study.synthetic:
-        metrics["note"] = "values from the given recordings; key name kept for a stable schema"
     metrics_path = out / "metrics.json"
 
     # 1. analysis ----------------------------------------------------------------------------

@@ -326,9 +326,6 @@ class SynergyAutoencoder(_SynergyModelMixin):
         self.encoder_.double()
         self.decoder_.double()
 
-    def _encode_t(self, Xs):
-        return self.encoder_(Xs)
-
     def _decode_t(self, A, eta_s):
         import torch
 
