@@ -16,7 +16,7 @@ import numpy as np
 from drake_prosthesis.errors import UserError
 from drake_prosthesis.study.analysis import SCHEME_LABELS, THESIS_5_4_2, analyze
 from drake_prosthesis.study.results import ResultStore
-from drake_prosthesis.study.runner import results_table
+from drake_prosthesis.study.runner import rows_from_records
 
 _COLORS = {"csc": "#d95f02", "sac": "#1b9e77", "sap": "#7570b3"}
 _CSV_KEYS = ("episode_id", "subject", "scheme", "object", "approach", "block", "trial", "seed",
@@ -240,7 +240,7 @@ def write_report(folder: str | Path, plots: bool = True) -> Path:
     store = ResultStore(folder)
     study = store.read_spec()
     read = store.read()
-    rows = results_table(folder)
+    rows = rows_from_records(read.records)
     if not rows:
         raise UserError(f"{folder}: no finished episodes to report on yet")
     errors = sum(1 for r in read.records.values() if r.get("status") != "ok")

@@ -111,9 +111,12 @@ def results_table(out: str | Path, include_practice: bool = False) -> list[dict]
     finish time (per-trial details stay in ``episodes.jsonl``) -- so two runs of the same study
     give equal tables whatever executor, worker count or interruptions.
     """
-    store = ResultStore(out)
+    return rows_from_records(ResultStore(out).read().records, include_practice)
+
+
+def rows_from_records(records: dict[str, dict], include_practice: bool = False) -> list[dict]:
+    """:func:`results_table` of records already read (``ResultStore.read().records``)."""
     rows = []
-    records = store.read().records
     for eid in sorted(records):
         rec = records[eid]
         if rec.get("status") != "ok":
@@ -129,4 +132,4 @@ def results_table(out: str | Path, include_practice: bool = False) -> list[dict]
     return rows
 
 
-__all__ = ["StudyRun", "run_study", "results_table"]
+__all__ = ["StudyRun", "run_study", "results_table", "rows_from_records"]
