@@ -19,7 +19,6 @@ import hashlib
 import itertools
 import json
 import math
-import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional

@@ -58,15 +58,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("out") / "study" / spec.name
     t0 = time.perf_counter()
     executor = None
-    if args.ray_address or args.ray:
-        from drake_prosthesis.study.executors import RayExecutor
+    if args.ray_address or args.ray or args.workers != 0:  # workers 0: run_study runs inline
+        from drake_prosthesis.study.executors import make_executor
 
-        executor = RayExecutor(address=args.ray_address, workers=args.workers,
-                               fresh_process=args.fresh_process)
-    elif args.workers != 0:
-        from drake_prosthesis.study.executors import LocalExecutor
-
-        executor = LocalExecutor(workers=args.workers, fresh_process=args.fresh_process)
+        executor = make_executor(workers=args.workers, ray_address=args.ray_address,
+                                 use_ray=args.ray, fresh_process=args.fresh_process)
     try:
         run = run_study(spec, out, executor=executor, workers=args.workers, progress=not args.quiet,
                         limit=args.limit)
