@@ -294,12 +294,15 @@ def plan_grasps(model, objects: Iterable[EvaluationObject], config: GeneratedGra
     return plan
 
 
-def grasp_scenario(grasp: dict, config: GeneratedGraspConfig):
-    """The simulation scenario of one planned grasp (approach, grasp height, targets, holds)."""
-    from drake_prosthesis.objects import get_object
+def grasp_scenario(grasp: dict, config: GeneratedGraspConfig, place: dict | None = None):
+    """The simulation scenario of one planned grasp (approach, grasp height, targets, holds).
+
+    ``place`` is the grasp's :func:`hand_placement` when the caller has it already.
+    """
     from drake_prosthesis.scenario import Scenario, validate_scenario
 
-    place = hand_placement(grasp["model"], grasp["grasp_type"])
+    if place is None:
+        place = hand_placement(grasp["model"], grasp["grasp_type"])
     s = Scenario()
     s.object.name = grasp["model"]
     s.contact_mode = config.contact_mode
@@ -412,19 +415,14 @@ def robust_epsilon_at(station, state: np.ndarray, config: GeneratedGraspConfig, 
     if len(points) < 2:
         out.update(nominal=0.0, robust_mean=0.0, robust_std=0.0)
         return out
+    kw = dict(n_samples=int(config.n_perturbations), max_translation=config.max_translation_m,
+              max_rotation=math.radians(config.max_rotation_deg), pivot=pivot, rng=rng)
     try:
-        r = robust_epsilon(points, normals, mu, n_samples=int(config.n_perturbations),
-                           max_translation=config.max_translation_m,
-                           max_rotation=math.radians(config.max_rotation_deg),
-                           pivot=pivot, project=project, rng=rng)
-        out.update(nominal=r.nominal, robust_mean=r.mean, robust_std=r.std)
+        r, extra = robust_epsilon(points, normals, mu, project=project, **kw), {}
     except RuntimeError:  # a shape without signed distance: perturb without re-closing
-        r = robust_epsilon(points, normals, mu, n_samples=int(config.n_perturbations),
-                           max_translation=config.max_translation_m,
-                           max_rotation=math.radians(config.max_rotation_deg),
-                           pivot=pivot, rng=rng)
-        out.update(nominal=r.nominal, robust_mean=r.mean, robust_std=r.std,
-                   note="contacts not projected onto the surface")
+        r = robust_epsilon(points, normals, mu, **kw)
+        extra = {"note": "contacts not projected onto the surface"}
+    out.update(nominal=r.nominal, robust_mean=r.mean, robust_std=r.std, **extra)
     return out
 
 
@@ -432,7 +430,8 @@ def execute_grasp(grasp: dict, config: GeneratedGraspConfig) -> dict:
     """Simulate one planned grasp with the 4-point protocol; its result row (JSON-ready)."""
     from drake_prosthesis.simulate import run_scenario
 
-    scenario = grasp_scenario(grasp, config)
+    place = hand_placement(grasp["model"], grasp["grasp_type"])
+    scenario = grasp_scenario(grasp, config, place)
     result = run_scenario(scenario, progress=False, monitors=True)
     rep = result.report
     row = {k: v for k, v in grasp.items() if k != "posture_rad"}
@@ -443,8 +442,8 @@ def execute_grasp(grasp: dict, config: GeneratedGraspConfig) -> dict:
         "clearance_m": scenario.forearm.clearance,
         "top_clearance_m": scenario.forearm.top_clearance if scenario.forearm.approach == "top" else None,
         "hand_yaw_deg": scenario.forearm.hand_yaw_deg,
-        "placement_rule": hand_placement(grasp["model"], grasp["grasp_type"])["rule"],
-        "expected_failure": hand_placement(grasp["model"], grasp["grasp_type"])["expected_failure"],
+        "placement_rule": place["rule"],
+        "expected_failure": place["expected_failure"],
         "score": int(rep["score"]),
         "assessment": rep["assessment"],
         "epsilon_while_holding": rep["epsilon"]["mean_while_holding"],
