@@ -14,7 +14,7 @@ import sys
 
 from drake_prosthesis.errors import UserError
 
-# (module, description) for every command group; each module defines register(subparsers).
+# The module of every command group; each defines register(subparsers).
 _COMMAND_MODULES = [
     "drake_prosthesis.commands_simulate",
     "drake_prosthesis.datasets.commands",

@@ -3,10 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
-
-from drake_prosthesis.errors import UserError
 
 
 def register(subparsers) -> None:
@@ -48,19 +45,15 @@ def run(args: argparse.Namespace) -> int:
         from drake_prosthesis.episode import print_summary
 
         print_summary(path, r)
-        for pth in written:
-            print("wrote", pth)
-        if args.record:
-            print("wrote", args.record)
-        return 0
-    a = r["assessment"]
-    print(f"scenario {path}: object {scenario.object.name}, {scenario.forearm.approach} grasp, "
-          f"{scenario.contact_mode} contact")
-    print(f"score {r['score']}/4  (lifted {a['grasped_and_lifted']}, no slip lifting "
-          f"{a['no_motion_lifting']}, stays in hand {a['stays_in_hand']}, no slip rotating "
-          f"{a['no_motion_rotating']})")
-    print(f"epsilon while holding {r['epsilon']['mean_while_holding']:.4f}; "
-          f"sim {r['sim_time_s']:.1f} s in {r['wall_time_s']:.1f} s (x{r['real_time_factor']:.2f} real time)")
+    else:
+        a = r["assessment"]
+        print(f"scenario {path}: object {scenario.object.name}, {scenario.forearm.approach} grasp, "
+              f"{scenario.contact_mode} contact")
+        print(f"score {r['score']}/4  (lifted {a['grasped_and_lifted']}, no slip lifting "
+              f"{a['no_motion_lifting']}, stays in hand {a['stays_in_hand']}, no slip rotating "
+              f"{a['no_motion_rotating']})")
+        print(f"epsilon while holding {r['epsilon']['mean_while_holding']:.4f}; "
+              f"sim {r['sim_time_s']:.1f} s in {r['wall_time_s']:.1f} s (x{r['real_time_factor']:.2f} real time)")
     for pth in written:
         print("wrote", pth)
     if args.record:
