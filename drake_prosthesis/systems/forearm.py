@@ -101,8 +101,7 @@ def palm_grasp_pose(approach: str, obj_center, obj_yaw: float, spec, dims, clear
     """
     from drake_prosthesis.objects import support_distance
 
-    # grasp_center in the palm frame (kept in sync with hand_model's SDF frame)
-    g = np.array([0.325 * dims.hand_length, -0.07 * dims.hand_breadth, dims.palm_thickness / 2])
+    g = np.array(dims.grasp_center())  # the SDF's grasp_center frame, in the palm frame
     Rz = RotationMatrix.MakeZRotation(obj_yaw + hand_yaw)
     R_WO = RotationMatrix.MakeZRotation(obj_yaw)
     center = np.asarray(obj_center, dtype=float)
@@ -142,8 +141,9 @@ def scripted_forearm(script, placement, spec, dims, dt: float = 0.01) -> Forearm
     q_lift = q_grasp.copy()
     q_lift[2] += script.lift_height
     q_rot = q_lift.copy()
-    # critical direction: a side grasp turns the palm down, a top grasp turns it sideways.
-    q_rot[5] += -math.radians(script.rotate_angle_deg) if script.approach == "side" else -math.radians(script.rotate_angle_deg)
+    # critical direction: a side grasp turns the palm down, a top grasp turns it sideways
+    # (the same sense of roll for both).
+    q_rot[5] -= math.radians(script.rotate_angle_deg)
 
     t = 0.0
     knots = [(t, q_start)]

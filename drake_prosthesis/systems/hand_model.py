@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 # Buchholz et al. (1992), segment length / hand length.
@@ -101,6 +101,11 @@ class HandDimensions:
     def thumb_base(self) -> tuple[float, float, float]:
         """Thumb MCP joint position in the palm frame (m): fixed opposition on the volar side."""
         return (0.15 * self.hand_length, -0.30 * self.hand_breadth, self.palm_thickness / 2 + 0.004)
+
+    def grasp_center(self) -> tuple[float, float, float]:
+        """Position of the ``grasp_center`` frame in the palm frame (m): on the volar surface
+        where a power grasp closes; grasp poses put this point in front of the object."""
+        return (0.325 * self.hand_length, -0.07 * self.hand_breadth, self.palm_thickness / 2)
 
     def total_hand_mass(self) -> float:
         fingers = 4 * (self.proximal_mass + self.distal_mass)
@@ -289,7 +294,7 @@ def make_hand_sdf(dims: HandDimensions, material: ContactMaterial | None = None)
     <frame name="tof_sensor" attached_to="palm"><pose>{_fmt(sensor_x, 0.12 * B, t / 2 + 0.001, 0, 0, 0)}</pose></frame>
     <frame name="palm_camera" attached_to="palm"><pose>{_fmt(sensor_x, -0.12 * B, t / 2 + 0.001, 0, 0, -math.pi / 2)}</pose></frame>
     <frame name="imu" attached_to="palm"><pose>{_fmt(sensor_x, 0, 0, 0, 0, 0)}</pose></frame>
-    <frame name="grasp_center" attached_to="palm"><pose>{_fmt(0.325 * dims.hand_length, -0.07 * B, t / 2, 0, 0, 0)}</pose></frame>
+    <frame name="grasp_center" attached_to="palm"><pose>{_fmt(*dims.grasp_center(), 0, 0, 0)}</pose></frame>
 """)
     out.append(
         _revolute("wrist", "shaft", "palm", (1, 0, 0), -dims.wrist_range / 2,
