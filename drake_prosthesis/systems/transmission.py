@@ -34,6 +34,12 @@ from drake_prosthesis.systems.hand_model import FINGERS, HandDimensions
 from drake_prosthesis.systems.motor_control import MotorParams
 
 MOTOR_NAMES = ("thumb", "fingers", "wrist")
+DRIVEN_JOINTS = {
+    "thumb": ("thumb_proximal",),
+    "fingers": tuple(f"{f}_proximal" for f in FINGERS),
+    "wrist": ("wrist",),
+}
+"""Motor -> the hand joints its actuator(s) drive (distal joints follow by coupler constraints)."""
 
 
 @dataclass(frozen=True)
@@ -86,11 +92,6 @@ class TransmissionMaps:
         def joint(name):
             return plant.GetJointByName(name, hand_instance)
 
-        groups = {
-            "thumb": ["thumb_proximal"],
-            "fingers": [f"{f}_proximal" for f in FINGERS],
-            "wrist": ["wrist"],
-        }
         actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(hand_instance)]
         act_index = {a.joint().name(): k for k, a in enumerate(actuators)}
         B = np.zeros((len(actuators), 3))
@@ -99,7 +100,7 @@ class TransmissionMaps:
             motor = motors[name]
             rng = ranges[name]
             scale = motor.travel_turns / rng.span  # turns per rad of (mean) joint angle
-            names = groups[name]
+            names = DRIVEN_JOINTS[name]
             G = gear_ratio(motor, rng)
             self.gear[name] = G
             for jn in names:
@@ -131,9 +132,8 @@ def set_reflected_inertia(plant, hand_instance, motors: dict[str, MotorParams], 
     damping (torque per rad/s) and ``T`` the time constant. Returns the per-joint value.
     """
     ranges = motor_joint_ranges(dims)
-    groups = {"thumb": ["thumb_proximal"], "fingers": [f"{f}_proximal" for f in FINGERS], "wrist": ["wrist"]}
     out = {}
-    for name, joints in groups.items():
+    for name, joints in DRIVEN_JOINTS.items():
         motor = motors[name]
         b = motor.torque_constant * motor.velocity_kp * 1e-3 / (2 * math.pi)
         J = b * velocity_time_constant
