@@ -29,7 +29,6 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
@@ -37,7 +36,7 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 from drake_prosthesis.objects import get_object
 from drake_prosthesis.scenario import (EpisodeConfig, ForearmScript, ObjectPlacement, Scenario,
                                        scenario_to_dict, validate_scenario)
-from drake_prosthesis.simulate import _relative_poses
+from drake_prosthesis.simulate import _relative_poses, set_station_state
 from drake_prosthesis.station import Station, build_station
 from drake_prosthesis.systems import camera, distance, emg, imu
 from drake_prosthesis.systems.assessment import assess_grasp
@@ -261,8 +260,6 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
         ctrl = b.AddNamedSystem("controller", SemiAutonomousController(
             pdb, object_db, classes, SemiAutonomousParams(scheme=scheme, distance_threshold_m=ep.distance_threshold_m)))
         traj = b.AddNamedSystem("trajectory_source", SynergyTrajectorySource(pdb, object_db))
-        b.Connect(dec.GetOutputPort("command_counts"), ctrl.GetInputPort("command_counts"))
-        b.Connect(dec.GetOutputPort("active"), ctrl.GetInputPort("emg_active"))
         b.Connect(rec.GetOutputPort("object_class"), ctrl.GetInputPort("object_class"))
         b.Connect(rec.GetOutputPort("recognition_count"), ctrl.GetInputPort("recognition_count"))
         b.Connect(ges.GetOutputPort("approach"), ctrl.GetInputPort("approach"))
@@ -276,21 +273,20 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
         roll = b.AddNamedSystem("forearm_roll", MatrixGain(np.array([[1.0, 0.0]])))
         b.Connect(est.GetOutputPort("roll_pitch"), roll.get_input_port())
         b.Connect(roll.get_output_port(), traj.GetInputPort("forearm_roll"))
-        b.Connect(traj.GetOutputPort("hand_command"), st.GetInputPort("hand_command"))
-        b.Connect(traj.GetOutputPort("effort_limit"), st.GetInputPort("motor_effort_limit"))
-        b.Connect(ctrl.GetOutputPort("display"), user.GetInputPort("display"))
-        loggers["display"] = LogVectorOutput(ctrl.GetOutputPort("display"), b, 0.02)
+        hand_source = traj
         loggers["distance"] = LogVectorOutput(tof.GetOutputPort("distance"), b, 1 / 30.0)
     else:
         ctrl = b.AddNamedSystem("controller", SequentialController(csc_params))
-        b.Connect(dec.GetOutputPort("active"), ctrl.GetInputPort("emg_active"))
-        b.Connect(dec.GetOutputPort("command_counts"), ctrl.GetInputPort("command_counts"))
         b.Connect(st.GetOutputPort("motor_state"), ctrl.GetInputPort("motor_state"))
-        b.Connect(ctrl.GetOutputPort("hand_command"), st.GetInputPort("hand_command"))
-        b.Connect(ctrl.GetOutputPort("effort_limit"), st.GetInputPort("motor_effort_limit"))
-        b.Connect(ctrl.GetOutputPort("display"), user.GetInputPort("display"))
+        hand_source = ctrl
         loggers["mode"] = LogVectorOutput(ctrl.GetOutputPort("mode"), b, 0.02)
-        loggers["display"] = LogVectorOutput(ctrl.GetOutputPort("display"), b, 0.02)
+    # every scheme: EMG commands in, hand command out, the hand's display back to the user
+    b.Connect(dec.GetOutputPort("command_counts"), ctrl.GetInputPort("command_counts"))
+    b.Connect(dec.GetOutputPort("active"), ctrl.GetInputPort("emg_active"))
+    b.Connect(hand_source.GetOutputPort("hand_command"), st.GetInputPort("hand_command"))
+    b.Connect(hand_source.GetOutputPort("effort_limit"), st.GetInputPort("motor_effort_limit"))
+    b.Connect(ctrl.GetOutputPort("display"), user.GetInputPort("display"))
+    loggers["display"] = LogVectorOutput(ctrl.GetOutputPort("display"), b, 0.02)
     loggers["state"] = LogVectorOutput(st.GetOutputPort("plant_state"), b, period)
     loggers["motor"] = LogVectorOutput(st.GetOutputPort("motor_state"), b, period)
     loggers["action"] = LogVectorOutput(user.GetOutputPort("action_index"), b, 0.01)
@@ -299,19 +295,6 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
     diagram = b.Build()
     diagram.set_name(f"episode_{ep.scheme}_{name}_{ep.approach}")
     return EpisodeDiagram(diagram, station, user, ctrl, dec, loggers, grasp_q, start_q, classes)
-
-
-def _set_initial_state(ed: EpisodeDiagram, scenario: Scenario, context) -> None:
-    st = ed.station
-    plant = st.plant
-    pc = plant.GetMyMutableContextFromRoot(context)
-    plant.SetPositions(pc, st.mount, ed.start_q)
-    spec, o = get_object(scenario.object.name), scenario.object
-    plant.SetFreeBodyPose(pc, st.object_body, RigidTransform(
-        RollPitchYaw(0, 0, math.radians(o.yaw_deg)), [o.x, o.y, spec.height / 2 + 1e-4]))
-    d = st.dims
-    plant.GetJointByName("thumb_proximal", st.hand).set_angle(pc, d.thumb_open_angle)
-    plant.GetJointByName("thumb_distal", st.hand).set_angle(pc, d.thumb_open_angle * d.thumb_coupling_ratio)
 
 
 def _action_times(user: VirtualUser, times: np.ndarray, idx: np.ndarray) -> dict:
@@ -335,7 +318,7 @@ def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bo
     ed = build_episode_diagram(scenario, attempt, meshcat, grasp_db, object_db)
     sim = Simulator(ed.diagram)
     ctx = sim.get_mutable_context()
-    _set_initial_state(ed, scenario, ctx)
+    set_station_state(ed.station, scenario, ctx, ed.start_q)
     sim.Initialize()
     build_s = time.perf_counter() - wall0
     user_ctx = ed.user.GetMyContextFromRoot(ctx)
@@ -459,16 +442,13 @@ def run_episode(spec: EpisodeSpec | dict) -> dict:
 def run_scenario_episode(scenario: Scenario, meshcat=None, record: Path | None = None,
                          progress: bool = True):
     """The ``simulate`` command's episode path: returns a ``simulate.RunResult``."""
-    from drake_prosthesis.simulate import RunResult
+    from drake_prosthesis.simulate import RunResult, write_recording
 
     if meshcat is not None and record is not None:
         meshcat.StartRecording(set_visualizations_while_recording=False)
     report, logs = episode_report(scenario, meshcat, progress)
     if meshcat is not None and record is not None:
-        meshcat.StopRecording()
-        meshcat.PublishRecording()
-        Path(record).parent.mkdir(parents=True, exist_ok=True)
-        Path(record).write_text(meshcat.StaticHtml())
+        write_recording(meshcat, record)
     report["controller"] = scenario.episode.scheme
     return RunResult(report, logs)
 

@@ -100,19 +100,21 @@ def build_scripted_diagram(scenario: Scenario, meshcat=None, controller: str = "
     return ScriptedDiagram(diagram, station, plan, loggers, cmd)
 
 
-def set_initial_state(sd: ScriptedDiagram, scenario: Scenario, context) -> None:
-    """Mount at the script's start, hand open, object resting on the table."""
-    st = sd.station
-    plant = st.plant
+def set_station_state(station: Station, scenario: Scenario, context, mount_q) -> None:
+    """Mount at ``mount_q``, hand open, object resting on the table at its placement."""
+    plant = station.plant
     pc = plant.GetMyMutableContextFromRoot(context)
-    plant.SetPositions(pc, st.mount, sd.plan.trajectory.value(0.0).ravel())
+    plant.SetPositions(pc, station.mount, mount_q)
     spec = get_object(scenario.object.name)
     o = scenario.object
     X = RigidTransform(RollPitchYaw(0, 0, math.radians(o.yaw_deg)), [o.x, o.y, spec.height / 2 + 1e-4])
-    plant.SetFreeBodyPose(pc, st.object_body, X)
-    d = st.dims
-    plant.GetJointByName("thumb_proximal", st.hand).set_angle(pc, d.thumb_open_angle)
-    plant.GetJointByName("thumb_distal", st.hand).set_angle(pc, d.thumb_open_angle * d.thumb_coupling_ratio)
+    plant.SetFreeBodyPose(pc, station.object_body, X)
+    station.open_thumb(pc)
+
+
+def set_initial_state(sd: ScriptedDiagram, scenario: Scenario, context) -> None:
+    """Mount at the script's start, hand open, object resting on the table."""
+    set_station_state(sd.station, scenario, context, sd.plan.trajectory.value(0.0).ravel())
 
 
 @dataclass
@@ -174,10 +176,7 @@ def run_scenario(scenario: Scenario, meshcat=None, record: Path | None = None,
         bar.close()
     wall = time.perf_counter() - wall0
     if meshcat is not None and record is not None:
-        meshcat.StopRecording()
-        meshcat.PublishRecording()
-        Path(record).parent.mkdir(parents=True, exist_ok=True)
-        Path(record).write_text(meshcat.StaticHtml())
+        write_recording(meshcat, record)
 
     logs = {k: v.FindLog(sim.get_context()) for k, v in sd.loggers.items()}
     states = logs["state"].data()
@@ -212,6 +211,14 @@ def run_scenario(scenario: Scenario, meshcat=None, record: Path | None = None,
     }
     return RunResult(report, {"logs": logs, "times": times, "X_PO": X_PO, "object_z": z,
                               "plan": sd.plan, "station": sd.station})
+
+
+def write_recording(meshcat, record: Path) -> None:
+    """Stop meshcat's recording and write it to ``record`` as a standalone HTML page."""
+    meshcat.StopRecording()
+    meshcat.PublishRecording()
+    Path(record).parent.mkdir(parents=True, exist_ok=True)
+    Path(record).write_text(meshcat.StaticHtml())
 
 
 def write_outputs(result: RunResult, out_dir: Path, plots: bool = True) -> list[Path]:

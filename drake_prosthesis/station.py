@@ -10,35 +10,25 @@
         |                                                               motor_torque (3)
         +--> CascadedMotorController (3 motors) --> Transmission (C++) --> hand actuation
 
-:func:`build_scripted_diagram` adds the scripted forearm and hand command of a scenario, the
-grasp-quality / contact-force monitor and the loggers, for ``drake-prosthesis simulate``.
+:func:`drake_prosthesis.simulate.build_scripted_diagram` adds the scripted forearm and hand
+command of a scenario, the grasp-quality / contact-force monitor and the loggers, for
+``drake-prosthesis simulate``.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
-from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import (
-    AffineSystem,
-    Demultiplexer,
-    Multiplexer,
-    Saturation,
-    MatrixGain,
-    TrajectorySource,
-    VectorLogSink,
-    LogVectorOutput,
-)
+from pydrake.systems.primitives import AffineSystem, Demultiplexer, MatrixGain, Multiplexer, Saturation
 
 from drake_prosthesis.objects import get_object
 from drake_prosthesis.scenario import Scenario
-from drake_prosthesis.systems.forearm import add_forearm_mount, scripted_forearm
+from drake_prosthesis.systems.forearm import add_forearm_mount
 from drake_prosthesis.systems.hand_model import FINGERS, dimensions_for, models_dir
 from drake_prosthesis.systems.motor_control import (
     CascadedMotorController,
@@ -77,6 +67,13 @@ class Station:
     motors: dict
     maps: TransmissionMaps
     controllers: dict = field(default_factory=dict)
+
+    def open_thumb(self, plant_context) -> None:
+        """Put the thumb joints at the open hand's angles (the thumb's range does not start at 0)."""
+        d = self.dims
+        self.plant.GetJointByName("thumb_proximal", self.hand).set_angle(plant_context, d.thumb_open_angle)
+        self.plant.GetJointByName("thumb_distal", self.hand).set_angle(
+            plant_context, d.thumb_open_angle * d.thumb_coupling_ratio)
 
 
 def add_plant_and_models(builder, scenario: Scenario, customize=None):
@@ -154,7 +151,7 @@ def build_station(scenario: Scenario, meshcat: Meshcat | None = None,
                   controller: str = "python", customize=None) -> Station:
     """Build the station diagram of ``scenario``.
 
-    ``controller``: ``python`` uses :class:`CascadedMotorController` (one per motor);
+    ``controller``: ``python`` uses one :class:`CascadedMotorController` for the three motors;
     ``cpp`` uses an equivalent stand-in made of Drake C++ primitives (P position loop, velocity
     cap, P velocity loop, current limit; no integral action) for benchmarking.
     ``customize``: see :func:`add_plant_and_models`.

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.geometry import ProximityProperties, Sphere, AddContactMaterial, AddCompliantHydroelasticProperties
+from pydrake.geometry import AddContactMaterial, ProximityProperties, Sphere
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import CoulombFriction
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
@@ -16,7 +16,6 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from drake_prosthesis.scenario import Scenario
 from drake_prosthesis.station import build_station
-from drake_prosthesis.systems.contact_monitor import DIGIT_NAMES
 
 
 HAND_IN_AIR = np.array([0.0, -0.3, 0.35, 0.0, 0.0, 0.0])
@@ -67,9 +66,7 @@ def run_hand_in_air(command: PiecewisePolynomial, duration: float, customize=Non
     pc = st.plant.GetMyMutableContextFromRoot(ctx)
     st.plant.SetPositions(pc, st.mount, HAND_IN_AIR)
     st.plant.SetFreeBodyPose(pc, st.object_body, RigidTransform([0.4, 0.3, 0.1]))
-    st.plant.GetJointByName("thumb_proximal", st.hand).set_angle(pc, st.dims.thumb_open_angle)
-    st.plant.GetJointByName("thumb_distal", st.hand).set_angle(
-        pc, st.dims.thumb_open_angle * st.dims.thumb_coupling_ratio)
+    st.open_thumb(pc)
     sim.AdvanceTo(duration)
     ml = mlog.FindLog(sim.get_context())
     xl = xlog.FindLog(sim.get_context())
