@@ -366,6 +366,8 @@ class VirtualUser(LeafSystem):
         self.action_names = [a[0] + (":" + a[1]["label"] if "label" in a[1] else "") for a in self.actions]
         rng = np.random.default_rng([subj.seed, 0x5553])
         self._tremor_phase = rng.uniform(0, 2 * np.pi, 6)
+        self._tremor_w = 2 * np.pi * subj.tremor_frequency_hz
+        self._tremor_amp = np.array([subj.tremor_amplitude_m] * 3 + [subj.tremor_amplitude_rad] * 3)
         n_mistakes = rng.poisson(subj.unintended_contractions_per_min * horizon_s / 60.0)
         self.mistakes = sorted((float(t), int(c)) for t, c in zip(rng.uniform(0, horizon_s, n_mistakes),
                                                                   rng.integers(0, 2, n_mistakes)))
@@ -552,8 +554,7 @@ class VirtualUser(LeafSystem):
             act = np.zeros(2)
 
         # Tremor and unintended contractions ride on top of the script.
-        w = 2 * np.pi * s.tremor_frequency_hz
-        amp = np.array([s.tremor_amplitude_m] * 3 + [s.tremor_amplitude_rad] * 3)
+        w, amp = self._tremor_w, self._tremor_amp
         offset += amp * np.sin(w * t + self._tremor_phase)
         offset_d += amp * w * np.cos(w * t + self._tremor_phase)
         for tm, c in self.mistakes:
