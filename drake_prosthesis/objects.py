@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 # Rigid objects (cardboard, tin, plastic, fruit): friction of such dry surfaces against each

@@ -15,10 +15,9 @@ loops are stable at the 1-2 ms control period.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
-import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 # --- Thesis 5.2: the one place these numbers live. -----------------------------------------
 POSITION_KP = 0.5
