@@ -479,17 +479,19 @@ def prosthesis_closing_paths(hand_size: str = "female", n: int = 201) -> Prosthe
     mid_tip = np.zeros((n, 3))
     thumb_tip = np.zeros((n, 3))
     fr, tr = ranges["fingers"], ranges["thumb"]
+    mid_prox, mid_dist, thumb_prox, thumb_dist = (plant.GetJointByName(j) for j in (
+        "middle_proximal", "middle_distal", "thumb_proximal", "thumb_distal"))
+    mid_frame = plant.GetBodyByName("middle_distal_link").body_frame()
+    thumb_frame = plant.GetBodyByName("thumb_distal_link").body_frame()
     for k, c in enumerate(closure):
         qf = fr.open + c * fr.span
         qt = tr.open + c * tr.span
-        plant.GetJointByName("middle_proximal").set_angle(ctx, qf)
-        plant.GetJointByName("middle_distal").set_angle(ctx, qf * dims.finger_coupling_ratio)
-        plant.GetJointByName("thumb_proximal").set_angle(ctx, qt)
-        plant.GetJointByName("thumb_distal").set_angle(ctx, qt * dims.thumb_coupling_ratio)
-        mid_tip[k] = plant.CalcPointsPositions(
-            ctx, plant.GetBodyByName("middle_distal_link").body_frame(), [ld_mid, 0, 0], palm).ravel()
-        thumb_tip[k] = plant.CalcPointsPositions(
-            ctx, plant.GetBodyByName("thumb_distal_link").body_frame(), [ld_thumb, 0, 0], palm).ravel()
+        mid_prox.set_angle(ctx, qf)
+        mid_dist.set_angle(ctx, qf * dims.finger_coupling_ratio)
+        thumb_prox.set_angle(ctx, qt)
+        thumb_dist.set_angle(ctx, qt * dims.thumb_coupling_ratio)
+        mid_tip[k] = plant.CalcPointsPositions(ctx, mid_frame, [ld_mid, 0, 0], palm).ravel()
+        thumb_tip[k] = plant.CalcPointsPositions(ctx, thumb_frame, [ld_thumb, 0, 0], palm).ravel()
     return ProsthesisClosingPaths(closure, mid_tip, thumb_tip, float(sum(dims.phalanx_lengths("middle"))),
                                   dims.hand_length)
 
