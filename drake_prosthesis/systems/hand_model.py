@@ -41,10 +41,9 @@ _BUCHHOLZ = {
 FINGERS = ("index", "middle", "ring", "little")
 DIGITS = ("thumb",) + FINGERS
 
-# Published figures of the female KIT Prosthetic Hand (Weiner et al. 2022).
+# Published mass of the female KIT Prosthetic Hand (Weiner et al. 2022); its grasp force and
+# closing time live with the motors (motor_control.GRASP_FORCE_N, CLOSING_TIME_S).
 KIT_FEMALE_MASS_KG = 0.377
-KIT_GRASP_FORCE_N = 40.5
-KIT_CLOSING_TIME_S = 0.73
 
 
 @dataclass(frozen=True)
