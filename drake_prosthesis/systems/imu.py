@@ -4,8 +4,8 @@ The KIT Prosthetic Hand carries an IMU in the palm (thesis 5.1). Semi-autonomous
 the approach direction from it (top grasp when the hand is level, side grasp beyond +/-15 deg of
 forearm roll, thesis 5.4.1) and a quick shaking motion switches the suggestion or aborts.
 
-* :class:`Imu` wraps Drake's ``Accelerometer`` and ``Gyroscope`` with an anti-aliasing low pass
-  at the plant rate (C++), then samples at ``rate_hz`` adding white noise and a constant,
+* :class:`Imu` wraps Drake's ``Accelerometer`` and ``Gyroscope`` with an anti-aliasing filter
+  at the plant rate (C++; by default the mean over each output interval), then samples at ``rate_hz`` adding white noise and a constant,
   seeded bias. Use :func:`add_imu` to wire it to a ``MultibodyPlant``.
 * :class:`OrientationEstimator` is a complementary filter giving forearm roll and pitch.
 * :class:`GestureDetector` classifies top / side with hysteresis and detects shakes.
@@ -34,6 +34,7 @@ from scipy import signal
 from drake_prosthesis.systems.sensor_signal import CounterNoise, FrameFilter
 
 TOP, SIDE = 0, 1
+ANTI_ALIAS_MODES = ("interval_mean", "first_order", "none")
 STANDARD_GRAVITY = 9.81
 
 
@@ -51,12 +52,26 @@ class ImuParams:
         White noise per sample of the gyroscope, rad/s.
     accel_bias_std, gyro_bias_std : float
         Standard deviation of the constant per-device bias (drawn from ``seed``), m/s^2, rad/s.
+    anti_alias : str
+        How the IMU filters before it samples at ``rate_hz`` (its internal digital filter):
+
+        * ``"interval_mean"`` (default): each reading is the mean over the last output interval
+          (the sensor integrates at ``anti_alias_period_s`` and reports delta-velocity and
+          delta-angle divided by the interval, as strapdown IMUs do). Its zeros lie at every
+          multiple of ``rate_hz``, so a vibration locked to the 100 Hz controllers (the wrist
+          stepping to each new command) cannot alias into a constant bias. A first-order low
+          pass passes such a vibration at 100 Hz at -8 dB and, sampled at 100 Hz, it becomes
+          a bias of the gravity direction: in the default episode that bias rolled the roll
+          estimate by 9-18 deg during the reach, step-dependent (docs/physics.md).
+        * ``"first_order"``: a first-order low pass at ``anti_alias_cutoff_hz``.
+        * ``"none"``: the instantaneous value at the sample time.
+
+        Both filters also remove the step-to-step accelerometer chatter of point contact
+        (DESIGN: +/-6 m/s^2).
     anti_alias_cutoff_hz : float or None
-        First-order low pass applied at ``anti_alias_period_s`` before sampling (the IMU's
-        internal digital low pass). It also removes the step-to-step accelerometer chatter of
-        point contact (DESIGN: +/-6 m/s^2). ``None`` disables it.
+        Cutoff of the ``"first_order"`` filter, Hz; ``None`` there means ``"none"``.
     anti_alias_period_s : float
-        Update period of the low pass; use the plant's time step, s.
+        Update period of the filter; use the plant's time step, s.
     dropout_windows : list of (float, float)
         Intervals (t_start, t_end) in s during which the readings are lost: the output is NaN
         (fault injection; the estimator and the gesture detector hold their last values).
@@ -68,6 +83,7 @@ class ImuParams:
     gyro_noise_std: float = 0.002
     accel_bias_std: float = 0.05
     gyro_bias_std: float = 0.005
+    anti_alias: str = "interval_mean"
     anti_alias_cutoff_hz: float | None = 40.0
     anti_alias_period_s: float = 0.001
     dropout_windows: list[tuple[float, float]] = field(default_factory=list)
@@ -80,6 +96,10 @@ class ImuParams:
         for name in ("accel_noise_std", "gyro_noise_std", "accel_bias_std", "gyro_bias_std"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
+        if self.anti_alias not in ANTI_ALIAS_MODES:
+            raise ValueError(f"anti_alias must be one of {ANTI_ALIAS_MODES}, got {self.anti_alias!r}")
+        if not (math.isfinite(self.anti_alias_period_s) and 0 < self.anti_alias_period_s <= 0.5 / self.rate_hz):
+            raise ValueError(f"anti_alias_period_s must be in (0, {0.5 / self.rate_hz}] s, got {self.anti_alias_period_s}")
         if self.anti_alias_cutoff_hz is not None and not 0 < self.anti_alias_cutoff_hz < 0.5 / self.anti_alias_period_s:
             raise ValueError(f"anti_alias_cutoff_hz must be in (0, {0.5 / self.anti_alias_period_s}) Hz, "
                              f"got {self.anti_alias_cutoff_hz}")
@@ -106,6 +126,8 @@ class ImuSampler(LeafSystem):
         self._bias = np.array([p.accel_bias_std] * 3 + [p.gyro_bias_std] * 3) * CounterNoise(p.seed, 0x42494153, 6).constant()
         self._in = self.DeclareVectorInputPort("true_measurement", 6)
         self._state = self.DeclareDiscreteState(6)
+        # interval_mean: the input is the running integral; keep its value at the last sample
+        self._integral = self.DeclareDiscreteState(6) if p.anti_alias == "interval_mean" else None
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / p.rate_hz, 0.0, self._update)
         self.DeclareStateOutputPort("measurement", self._state)
 
@@ -118,9 +140,18 @@ class ImuSampler(LeafSystem):
         t = context.get_time()
         if any(a <= t < b for a, b in self.params.dropout_windows):
             discrete_state.set_value(self._state, np.full(6, np.nan))
+            if self._integral is not None:
+                discrete_state.set_value(self._integral, np.asarray(self._in.Eval(context)))
             return
         k = int(round(t * self.params.rate_hz))
-        y = np.asarray(self._in.Eval(context)) + self._bias + self._std * self._noise.at(k)
+        u = np.asarray(self._in.Eval(context))
+        if self._integral is not None:
+            last = context.get_discrete_state(self._integral).value()
+            discrete_state.set_value(self._integral, u)
+            if k == 0:  # no interval yet: hold the initial reading (zero) until the first one
+                return
+            u = (u - last) * self.params.rate_hz
+        y = u + self._bias + self._std * self._noise.at(k)
         discrete_state.set_value(self._state, y)
 
 
@@ -156,7 +187,14 @@ class Imu(Diagram):
         b.Connect(acc.get_measurement_output_port(), mux.get_input_port(0))
         b.Connect(gyro.get_measurement_output_port(), mux.get_input_port(1))
         self.sampler = b.AddNamedSystem("sampler", ImuSampler(p))
-        if p.anti_alias_cutoff_hz is None:
+        h = p.anti_alias_period_s
+        if p.anti_alias == "interval_mean":
+            # running integral of the true reading at the plant step (exact for a discrete plant)
+            integ = b.AddNamedSystem("integrator", LinearSystem(np.eye(6), h * np.eye(6), np.eye(6),
+                                                              np.zeros((6, 6)), h))
+            b.Connect(mux.get_output_port(), integ.get_input_port())
+            b.Connect(integ.get_output_port(), self.sampler.get_input_port())
+        elif p.anti_alias == "none" or p.anti_alias_cutoff_hz is None:
             b.Connect(mux.get_output_port(), self.sampler.get_input_port())
         else:
             a = float(np.exp(-2 * np.pi * p.anti_alias_cutoff_hz * p.anti_alias_period_s))
