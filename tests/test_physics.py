@@ -1,0 +1,72 @@
+"""Trust in the simulated outcomes: the step-convergence criteria (docs/physics.md)."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from drake_prosthesis.convergence import convergence_failures, outcome_at_step
+from drake_prosthesis.episode import build_episode_diagram
+from drake_prosthesis.scenario import default_scenario_path, load_scenario, scripted_scenario_path
+from drake_prosthesis.simulate import set_station_state
+
+STEPS = (0.0005, 0.001, 0.002)
+
+
+def test_wrist_keeps_still_while_the_user_reaches_at_a_fine_step():
+    """The default SAC episode at 0.5 ms: the forearm does not roll during the reach, so the roll
+    compensation must not turn the wrist. With a first-order anti-aliasing filter the IMU turned
+    the wrist-command vibration at 100 Hz into a bias and the wrist ran 16 deg away (the 1 ms and
+    0.5 ms failures of the default episode)."""
+    sc = load_scenario(default_scenario_path())
+    sc.time_step = 0.0005
+    ed = build_episode_diagram(sc, 0)
+    sim = Simulator(ed.diagram)
+    ctx = sim.get_mutable_context()
+    set_station_state(ed.station, sc, ctx, ed.start_q)
+    sim.Initialize()
+    plant = ed.station.plant
+    wrist = plant.GetJointByName("wrist", ed.station.hand)
+    est = ed.diagram.GetSubsystemByName("orientation_estimator")
+    angles, rolls = [], []
+    for t in np.arange(2.3, 3.0, 0.02):  # the preshape and the reach; closing starts at 3.07 s
+        sim.AdvanceTo(t)
+        angles.append(wrist.get_angle(plant.GetMyContextFromRoot(ctx)))
+        rolls.append(est.GetOutputPort("roll_pitch").Eval(est.GetMyContextFromRoot(ctx))[0])
+    late = slice(-10, None)  # the last 0.2 s of the reach: the drift, not the wrist's vibration
+    assert abs(np.degrees(np.mean(angles[late]))) < 4.0
+    assert abs(np.degrees(np.mean(rolls[late]) - np.mean(rolls[:10]))) < 4.0
+
+
+@pytest.fixture(scope="module")
+def default_episode_outcomes():
+    sc = load_scenario(default_scenario_path())
+    return [outcome_at_step(sc, dt) for dt in STEPS]
+
+
+@pytest.mark.slow
+def test_default_episode_converges_in_the_step(default_episode_outcomes):
+    """The default SAC episode succeeds at 0.5, 1 and 2 ms in its first attempt, with the same
+    score and slips within the stated tolerances (convergence.TOLERANCES)."""
+    assert convergence_failures(default_episode_outcomes) == []
+
+
+@pytest.mark.slow
+def test_scripted_grasp_converges_in_the_step():
+    """The scripted soup-can grasp: same score, slip, grasp force and epsilon at 0.5, 1, 2 ms."""
+    sc = load_scenario(scripted_scenario_path())
+    outcomes = [outcome_at_step(sc, dt) for dt in STEPS]
+    assert convergence_failures(outcomes) == []
+    assert all(o["grasp_force_N"] > 20.0 for o in outcomes)
+
+
+def test_convergence_criteria_catch_a_changed_outcome():
+    base = dict(success=True, score=4, slip_lifting_m=0.001, slip_rotating_m=0.001, slip_lifting_deg=1.0,
+                slip_rotating_deg=1.0, grasp_force_N=40.0, epsilon=0.15)
+    fine = dict(base, time_step=0.0005)
+    assert convergence_failures([fine, dict(base, time_step=0.001)]) == []
+    failures = convergence_failures([fine, dict(base, time_step=0.001, success=False, score=2,
+                                                slip_rotating_m=0.05, grasp_force_N=30.0)])
+    assert any("no success" in f for f in failures)
+    assert any("score 2" in f for f in failures)
+    assert any("slip_rotating_m" in f for f in failures)
+    assert any("grasp_force_N" in f for f in failures)
