@@ -16,11 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drake_prosthesis.scenario import Scenario
-
-VALIDATED_STEPS_S = {"fast": (0.0005, 0.003), "fidelity": (0.001, 0.002)}
-"""Plant steps (s) over which the convergence criteria were shown, per contact mode (inclusive);
-``scenario.validate_scenario`` warns outside them."""
+from drake_prosthesis.scenario import VALIDATED_STEPS_S, Scenario  # noqa: F401  (re-exported)
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ are errors, and :func:`load_scenario` turns every error into one line naming the
 
 import dataclasses
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Dict, List, Optional
@@ -16,6 +17,10 @@ from drake_prosthesis.errors import UserError
 from drake_prosthesis.yaml_schema import check_against_schema
 
 CONTACT_MODES = ("fast", "fidelity")
+VALIDATED_STEPS_S = {"fast": (0.0005, 0.002), "fidelity": (0.001, 0.002)}
+"""Plant steps (s, inclusive) over which the step-convergence criteria were shown for the
+default episode and the scripted grasp (docs/physics.md, ``benchmarks/convergence.py``); a
+``time_step`` outside them runs, with a warning."""
 APPROACHES = ("side", "top")
 
 
@@ -181,6 +186,10 @@ def validate_scenario(s: Scenario) -> Scenario:
         raise UserError(f"forearm.approach: must be one of {APPROACHES}, got {s.forearm.approach!r}")
     if s.time_step is not None and not (0 < s.time_step <= 0.01):
         raise UserError(f"time_step: must be in (0, 0.01] s, got {s.time_step}")
+    lo, hi = VALIDATED_STEPS_S[s.contact_mode]
+    if not lo - 1e-12 <= s.step <= hi + 1e-12:
+        warnings.warn(f"time_step: {s.step * 1e3:g} ms is outside {lo * 1e3:g}-{hi * 1e3:g} ms, the range where "
+                      f"'{s.contact_mode}' outcomes were shown to converge (docs/physics.md)", stacklevel=2)
     for name in ("start_delay", "reach_duration", "close_duration", "lift_duration",
                  "hold_duration", "rotate_duration", "hold_after_rotate", "standoff", "clearance"):
         v = getattr(s.forearm, name)

@@ -70,3 +70,29 @@ def test_convergence_criteria_catch_a_changed_outcome():
     assert any("score 2" in f for f in failures)
     assert any("slip_rotating_m" in f for f in failures)
     assert any("grasp_force_N" in f for f in failures)
+
+
+def test_time_step_outside_the_converged_range_warns_with_the_range():
+    with pytest.warns(UserWarning, match=r"0.5-2 ms"):
+        load_scenario(data="time_step: 0.004")
+    with pytest.warns(UserWarning, match=r"1-2 ms"):
+        load_scenario(data="contact_mode: fidelity\ntime_step: 0.0005")
+
+
+def test_time_step_inside_the_range_does_not_warn():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_scenario(data="time_step: 0.001")
+        load_scenario(data="{}")
+
+
+@pytest.mark.parametrize("field,value", [("point_stiffness", -3.0e4), ("hydroelastic_modulus", 0.0),
+                                         ("static_friction", 2.5), ("hunt_crossley_dissipation", -1.0),
+                                         ("point_stiffness", float("nan"))])
+def test_unphysical_contact_parameter_is_an_error_naming_it(field, value):
+    from drake_prosthesis.systems.hand_model import ContactMaterial
+
+    with pytest.raises(ValueError, match=field):
+        ContactMaterial(**{field: value})

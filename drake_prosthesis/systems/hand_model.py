@@ -164,6 +164,23 @@ class ContactMaterial:
     """N/m, point-contact stiffness of a pad."""
     resolution_hint: float = 0.008
 
+    def __post_init__(self) -> None:
+        for name in ("hydroelastic_modulus", "point_stiffness", "resolution_hint"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"ContactMaterial.{name}: must be a positive number, got {v}")
+        if not (math.isfinite(self.hunt_crossley_dissipation) and self.hunt_crossley_dissipation >= 0):
+            raise ValueError("ContactMaterial.hunt_crossley_dissipation: must be >= 0 s/m, "
+                             f"got {self.hunt_crossley_dissipation}")
+        for name in ("static_friction", "dynamic_friction"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and 0 <= v <= 2):
+                raise ValueError(f"ContactMaterial.{name}: must be in [0, 2] (no dry material pair "
+                                 f"is outside it), got {v}")
+        if self.dynamic_friction > self.static_friction:
+            raise ValueError("ContactMaterial.dynamic_friction: must not exceed static_friction, "
+                             f"got {self.dynamic_friction} > {self.static_friction}")
+
 
 # ---------------------------------------------------------------------------------------
 # SDF generation
