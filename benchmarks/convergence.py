@@ -21,7 +21,7 @@ from drake_prosthesis.scenario import default_scenario_path, load_scenario, scri
 
 
 def _fmt(v, spec):
-    return "-" if v is None else format(v, spec)
+    return "-".rjust(int(spec.split(".")[0])) if v is None else format(v, spec)
 
 
 def main(argv=None) -> int:

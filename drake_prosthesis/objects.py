@@ -261,6 +261,53 @@ def inertia_of(spec: ObjectSpec):
     return M
 
 
+SUPPORT_SPHERE_RADIUS = 0.001
+"""m, radius of the support points under an object's standing face (see :func:`support_points`)."""
+SUPPORT_SPHERE_DROP = 0.0002
+"""m, how far the support points reach below the standing face: they, not the face, touch the table."""
+_RIM_POINTS = 8
+
+
+def support_points(spec: ObjectSpec) -> list[tuple[float, float, float]]:
+    """Centres (object frame, m) of small spheres under the face the object stands on.
+
+    Point contact resolves a flat face on a flat table as ONE contact at the deepest point, so a
+    box or a can standing on the table balances on a single point that jumps between corners: it
+    tips under the first push of a finger, and how far depends on the step (traced in
+    docs/physics.md). Real objects rest on a support polygon -- a can on its bottom rim, a box on
+    its face's corners -- so each vertical box or cylinder part whose bottom is the object's
+    bottom gets spheres at its four corners or at ``_RIM_POINTS`` points of its rim, reaching
+    ``SUPPORT_SPHERE_DROP`` below the face. Spheres, ellipsoids and lying objects get none (they
+    touch the table at one point, as they should), and so do parts too thin to hold the spheres.
+    """
+    pts = []
+    r, drop = SUPPORT_SPHERE_RADIUS, SUPPORT_SPHERE_DROP
+    zc = -spec.height / 2 - drop + r
+    for p in spec.parts:
+        if any(abs(a) > 1e-9 for a in p.rpy[:2]):
+            continue  # not standing upright
+        if p.kind == "box":
+            hx, hy, hz = (v / 2 for v in p.size)
+        elif p.kind == "cylinder":
+            hz = p.size[1] / 2
+        else:
+            continue
+        if abs(p.xyz[2] - hz + spec.height / 2) > 1e-6:
+            continue  # its bottom is not the object's bottom
+        if 2 * hz < 4 * r or (p.kind == "box" and min(hx, hy) < 5 * r):
+            continue  # too thin to carry spheres inside it (a card, a bowl's wall)
+        c, sn = math.cos(p.rpy[2]), math.sin(p.rpy[2])
+        if p.kind == "box":
+            corners = [(sx * (hx - r), sy * (hy - r)) for sx in (-1, 1) for sy in (-1, 1)]
+        else:
+            rho = p.size[0] - r
+            corners = [(rho * math.cos(2 * math.pi * k / _RIM_POINTS), rho * math.sin(2 * math.pi * k / _RIM_POINTS))
+                       for k in range(_RIM_POINTS)]
+        for x, y in corners:
+            pts.append((p.xyz[0] + c * x - sn * y, p.xyz[1] + sn * x + c * y, zc))
+    return pts
+
+
 def make_object_sdf(spec: ObjectSpec) -> str:
     """SDFormat text of one object (rigid hydroelastic, point-contact parameters set)."""
     M = inertia_of(spec)
@@ -289,6 +336,15 @@ def make_object_sdf(spec: ObjectSpec) -> str:
         <geometry>{g}</geometry>
         <material><diffuse>{rgba}</diffuse></material>
       </visual>
+""")
+    for i, (x, y, z) in enumerate(support_points(spec)):
+        parts.append(f"""      <collision name="support_{i}">
+        <pose>{x:.6g} {y:.6g} {z:.6g} 0 0 0</pose>
+        <geometry><sphere><radius>{SUPPORT_SPHERE_RADIUS:.6g}</radius></sphere></geometry>
+        <drake:proximity_properties>
+{mat}
+        </drake:proximity_properties>
+      </collision>
 """)
     src = spec.source + (" (approximate)" if spec.approx else "")
     return f"""<?xml version="1.0"?>
