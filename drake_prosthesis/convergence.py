@@ -23,10 +23,10 @@ from drake_prosthesis.scenario import VALIDATED_STEPS_S, Scenario  # noqa: F401 
 class Tolerances:
     """How far an outcome may move from the finest step's and still count as the same."""
 
-    slip_m: float = 0.001
-    """Object slip in the hand (lifting, rotating), absolute, m."""
+    slip_m: float = 0.0015
+    """Object slip in the hand (lifting, rotating), absolute, m: 30 % of the assessment's 5 mm."""
     slip_deg: float = 2.0
-    """Object rotation in the hand (lifting, rotating), absolute, degrees."""
+    """Object rotation in the hand (lifting, rotating), absolute, degrees: 40 % of its 5 deg."""
     grasp_force_rel: float = 0.15
     """Mean total contact force while holding, relative."""
     epsilon_rel: float = 0.25

@@ -202,7 +202,7 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
     plant, hand = station.plant, station.hand
     grasp_q, start_q = _grasp_poses(scenario, station)
     scheme = ep.scheme.upper()
-    wrist_s, wrist_ch = 0.0, "extensor"
+    wrist_s, wrist_ch, off = 0.0, "extensor", 0.0
     csc_params = SequentialControlParams(
         travel_turns=(station.motors["thumb"].travel_turns, station.motors["fingers"].travel_turns))
     if scheme == "CSC" and ep.csc_forearm_roll_deg != 0.0:
@@ -220,7 +220,7 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
     task = VirtualUserTask(scheme=scheme, start_q=tuple(start_q), grasp_q=tuple(grasp_q),
                            lift_height_m=f.lift_height, rotate_deg=f.rotate_angle_deg,
                            hold_s=f.hold_duration, trigger="flexor", csc_wrist_rotation_s=wrist_s,
-                           csc_wrist_channel=wrist_ch,
+                           csc_wrist_channel=wrist_ch, forearm_roll_offset_rad=off,
                            object_class=classes.index(name) if scheme != "CSC" else -1)
 
     b = DiagramBuilder()

@@ -163,3 +163,24 @@ def test_bad_task_is_named():
         VirtualUser(VirtualUserTask(scheme="manual"))
     with pytest.raises(ValueError, match="grasp_q"):
         VirtualUser(VirtualUserTask(grasp_q=(0, 0, 0)))
+
+
+def test_csc_reach_runs_along_the_palm_normal_the_hand_has_at_the_grasp():
+    """CSC with the forearm held rolled by 20 deg: the subject aims and starts the reach back along
+    the palm's normal at the grasp (the wrist has turned the hand back), not along the rolled
+    forearm's, which swept the hand's edge into the object."""
+    from drake_prosthesis.systems.virtual_user import palm_normal
+
+    off = np.radians(20.0)
+    grasp = np.array(GRASP, float)
+    grasp[5] += off
+    task = VirtualUserTask(scheme="CSC", start_q=tuple(grasp + [0.0, 0.0, 0.1, 0, 0, 0]), grasp_q=tuple(grasp),
+                           forearm_roll_offset_rad=off, csc_wrist_rotation_s=0.3)
+    user = VirtualUser(task, SUBJECT)
+    ctx = user.CreateDefaultContext()
+    sim = Simulator(user, ctx)
+    sim.AdvanceTo(SUBJECT.reach_duration_s + 0.05)  # the aim is done
+    q = user.GetOutputPort("forearm_desired_state").Eval(ctx)[:6]
+    palm = grasp.copy()
+    palm[5] -= off
+    np.testing.assert_allclose(q[:3], grasp[:3] - task.view_distance_m * palm_normal(palm), atol=2e-3)

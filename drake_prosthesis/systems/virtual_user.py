@@ -240,7 +240,13 @@ class VirtualUserTask:
         Its roll is the approach: the subject takes this orientation before the first command,
         so the IMU sees a top or side approach.
     view_distance_m : float
-        Where the subject aims the palm camera: back from the grasp along the palm normal.
+        Where the subject aims the palm camera and starts the reach: back from the grasp along
+        the normal the palm has at the grasp.
+    forearm_roll_offset_rad : float
+        How far the forearm's roll in ``grasp_q`` is from the palm's at the grasp (CSC: the subject
+        holds the forearm rolled and turns the hand back in wrist mode before reaching). The reach
+        runs along the palm's normal at the grasp; along the forearm's rolled one, it came in at
+        that angle and swept the hand's edge into the object (csc_potted_meat_can.yaml, 20 deg).
     lift_height_m, rotate_deg, hold_s : float
         Assessment protocol after the grasp (thesis 5.2: lift, hold 3 s, rotate 90 deg, hold 3 s).
     rotate_sign : float
@@ -269,6 +275,7 @@ class VirtualUserTask:
     start_q: tuple = (0.35, 0.13, 0.15, 0.0, 0.0, np.pi)
     grasp_q: tuple = (0.35, 0.0, 0.2, 0.0, 0.0, np.pi)
     view_distance_m: float = 0.12
+    forearm_roll_offset_rad: float = 0.0
     lift_height_m: float = 0.1
     rotate_deg: float = 90.0
     rotate_sign: float = -1.0
@@ -397,7 +404,9 @@ class VirtualUser(LeafSystem):
         t, s = self.task, self.subject
         grasp = np.asarray(t.grasp_q, float)
         view = grasp.copy()
-        view[:3] -= t.view_distance_m * palm_normal(grasp)
+        palm_at_grasp = grasp.copy()
+        palm_at_grasp[5] -= t.forearm_roll_offset_rad
+        view[:3] -= t.view_distance_m * palm_normal(palm_at_grasp)
         trig = _CHANNELS[t.trigger]
         A = []
         A.append(("move", dict(label="aim", goal=view, T=s.reach_duration_s)))
