@@ -3,6 +3,10 @@
 # rolled beyond 15 deg) -> EMG command (accept) -> preshape -> the palm distance sensor triggers
 # the closing -> constant grasp force; then lift, hold 3 s, rotate 90 deg, hold 3 s (thesis 5.2).
 # A failed grasp gets a second trial. Keys: docs/control.md.
+# KNOWN FAILURE (docs/physics.md): at the database's 'normal' grasp force (20 N) the 603 g bottle
+# is held with every finger contact at the friction limit from the start, so it slips out when
+# rotated, at 0.5, 1 and 2 ms alike; at 35 N it holds at all three steps. The force levels are
+# not the thesis'; a grasp force that accounts for the object's weight is the open fix.
 object:
   name: mustard_bottle
 contact_mode: fast

@@ -96,3 +96,25 @@ def test_unphysical_contact_parameter_is_an_error_naming_it(field, value):
 
     with pytest.raises(ValueError, match=field):
         ContactMaterial(**{field: value})
+
+
+# default.yaml and scripted_grasp.yaml are checked at 0.5, 1 and 2 ms above
+SHIPPED = sorted(p for p in default_scenario_path().parent.glob("*.yaml")
+                 if p.name not in (default_scenario_path().name, scripted_scenario_path().name))
+KNOWN_FAILURE = "# KNOWN FAILURE"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+@pytest.mark.parametrize("step", [0.002, 0.001])
+def test_every_shipped_scenario_succeeds_at_the_fast_step_and_half_of_it(path, step):
+    """Each file of diagrams/ succeeds in its first attempt at the `fast` step (2 ms) and at half of
+    it, unless the file carries a KNOWN FAILURE note with its traced cause (docs/physics.md)."""
+    text = path.read_text()
+    sc = load_scenario(path)
+    o = outcome_at_step(sc, step)
+    if KNOWN_FAILURE in text:
+        if not o["success"]:
+            pytest.xfail(f"{path.name}: known failure (see the note in the file)")
+        return
+    assert o["success"], (path.name, step, o)

@@ -209,6 +209,7 @@ class GeneratedGraspConfig:
     per_object : grasps generated per (type, object) (thesis: 1, i.e. 52 grasps, 208 points)
     seed : seed of the synergy samples (each grasp's generator is derived from it and its key)
     contact_mode : fast (point contact) or fidelity (hydroelastic)
+    time_step : plant step, s; None: the contact mode's default (docs/physics.md)
     closure_margin : added to both relative motor targets (clipped to 1); 0 applies the thesis'
         mapping as it is, > 0 makes the targets a soft-synergy reference past the object (the
         synthetic postures close exactly onto the surface; a firm human grasp flexes further by
@@ -223,6 +224,7 @@ class GeneratedGraspConfig:
     per_object: int = 1
     seed: int = 0
     contact_mode: str = "fast"
+    time_step: float | None = None
     closure_margin: float = 0.0
     hold_duration: float = 3.0
     effort_limit: float = 1.0
@@ -236,6 +238,8 @@ class GeneratedGraspConfig:
             raise UserError(f"per_object must be a positive integer, got {self.per_object}")
         if self.contact_mode not in ("fast", "fidelity"):
             raise UserError(f"contact_mode must be 'fast' or 'fidelity', got {self.contact_mode!r}")
+        if self.time_step is not None and not (math.isfinite(self.time_step) and 0 < self.time_step <= 0.01):
+            raise UserError(f"time_step must be in (0, 0.01] s, got {self.time_step}")
         if not (math.isfinite(self.closure_margin) and 0.0 <= self.closure_margin <= 1.0):
             raise UserError(f"closure_margin must be in [0, 1], got {self.closure_margin}")
         if not (math.isfinite(self.hold_duration) and self.hold_duration > 0):
@@ -306,6 +310,7 @@ def grasp_scenario(grasp: dict, config: GeneratedGraspConfig, place: dict | None
     s = Scenario()
     s.object.name = grasp["model"]
     s.contact_mode = config.contact_mode
+    s.time_step = config.time_step
     s.seed = int(config.seed)
     s.forearm.approach = place["approach"]
     s.forearm.hand_yaw_deg = float(place["hand_yaw_deg"])

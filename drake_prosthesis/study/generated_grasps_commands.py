@@ -27,6 +27,8 @@ def register_evaluate(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--per-object", type=int, default=1,
                    help="grasps generated per type and object (default 1, as the thesis)")
     p.add_argument("--contact-mode", choices=["fast", "fidelity"], default="fast")
+    p.add_argument("--time-step", type=float, default=None, metavar="S",
+                   help="plant step, s (default: the contact mode's, 0.002 for fast)")
     p.add_argument("--closure-margin", type=float, default=0.0,
                    help="added to both relative motor targets (soft-synergy reference past "
                         "the object; docs/generated_grasps.md reports 0.15); default 0: the "
@@ -48,7 +50,8 @@ def _cmd(args) -> int:
     from drake_prosthesis.study.generated_grasps import GeneratedGraspConfig, run_evaluation
 
     cfg = GeneratedGraspConfig(per_object=args.per_object, seed=args.seed,
-                               contact_mode=args.contact_mode, closure_margin=args.closure_margin,
+                               contact_mode=args.contact_mode, time_step=args.time_step,
+                               closure_margin=args.closure_margin,
                                hold_duration=args.hold_duration)
     if args.per_object < 1:
         raise UserError(f"--per-object must be >= 1, got {args.per_object}")
