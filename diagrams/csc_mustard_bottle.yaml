@@ -3,6 +3,9 @@
 # grasp orientation, co-contracts (wrist mode), turns the wrist with a held muscle, co-contracts
 # (hand mode), reaches and holds the flexor until the hand holds the object; then lift, hold 3 s, rotate 90 deg, hold 3 s (thesis 5.2).
 # A failed grasp gets a second trial. Keys: docs/control.md.
+# KNOWN FAILURE (docs/physics.md): succeeds at 0.5, 1 and 2 ms, but the heavy bottle (603 g) moves
+# 4-8 mm in the hand and the score is not converged (3 / 2 / 3): the grasp is friction-limited,
+# as in the SAC/SAP files (the CSC user stops closing when the hand holds, below the stall force).
 object:
   name: mustard_bottle
 contact_mode: fast

@@ -5,7 +5,7 @@
 # A failed grasp gets a second trial. Keys: docs/control.md.
 # KNOWN FAILURE (docs/physics.md): at the database's 'normal' grasp force (20 N) the 603 g bottle
 # is held with every finger contact at the friction limit from the start, so it slips out when
-# rotated, at 0.5, 1 and 2 ms alike; at 35 N it holds at all three steps. The force levels are
+# rotated, at 0.5, 1 and 2 ms alike; at 35 N it stays in the hand at all three (SAC 4/4, SAP 3/4). The levels are
 # not the thesis'; a grasp force that accounts for the object's weight is the open fix.
 object:
   name: mustard_bottle
