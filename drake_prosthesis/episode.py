@@ -74,6 +74,8 @@ class EpisodeSpec:
         Seed of the sensors' noise and the recognizer (the subject has its own).
     contact_mode, hand_size : str
         As in the scenario.
+    time_step : float or None
+        Plant step, s (None: the contact mode's default).
     options : dict
         Further :class:`EpisodeConfig` fields (e.g. ``recognizer_accuracy``, ``max_attempts``)
         and ``hold_duration`` / ``lift_height`` of the protocol.
@@ -88,6 +90,7 @@ class EpisodeSpec:
     seed: int = 0
     contact_mode: str = "fast"
     hand_size: str = "female"
+    time_step: float | None = None
     options: dict = field(default_factory=dict)
 
     def to_scenario(self) -> Scenario:
@@ -106,7 +109,8 @@ class EpisodeSpec:
         ep = EpisodeConfig(scheme=self.scheme, approach=self.approach, subject=self.subject,
                            subject_seed=self.subject_seed, subject_index=self.subject_index, **opts)
         s = Scenario(hand_size=self.hand_size, object=ObjectPlacement(name=self.object),
-                     contact_mode=self.contact_mode, forearm=forearm, seed=self.seed, episode=ep)
+                     contact_mode=self.contact_mode, time_step=self.time_step, forearm=forearm,
+                     seed=self.seed, episode=ep)
         return validate_scenario(s)
 
 

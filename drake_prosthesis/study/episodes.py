@@ -42,6 +42,7 @@ def to_episode_spec(spec: dict) -> dict:
         "subject_index": int(spec["subject"]),
         "seed": int(spec["seed"]),
         "contact_mode": spec["contact_mode"],
+        "time_step": spec.get("time_step"),
         "options": options,
     }
 

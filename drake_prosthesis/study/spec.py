@@ -87,6 +87,8 @@ class StudySpec:
     """Trials per grasp: the thesis allows a second trial after a failure."""
     contact_mode: str = "fast"
     """fast (point contact) or fidelity (hydroelastic), as in the scenarios."""
+    time_step: Optional[float] = None
+    """Plant step, s; default the contact mode's (docs/physics.md gives the converged range)."""
     episode_timeout_s: float = 30.0
     """Simulated time after which an attempt counts as failed, s."""
     recognizer_accuracy: float = 1.0
@@ -172,6 +174,8 @@ def validate_study_spec(s: StudySpec) -> StudySpec:
         raise UserError(f"max_attempts: must be >= 1, got {s.max_attempts}")
     if s.contact_mode not in CONTACT_MODES:
         raise UserError(f"contact_mode: must be one of {CONTACT_MODES}, got {s.contact_mode!r}")
+    if s.time_step is not None and not (math.isfinite(s.time_step) and 0 < s.time_step <= 0.01):
+        raise UserError(f"time_step: must be in (0, 0.01] s, got {s.time_step}")
     if not (math.isfinite(s.episode_timeout_s) and s.episode_timeout_s > 0):
         raise UserError(f"episode_timeout_s: must be a positive number of seconds, got {s.episode_timeout_s}")
     if not 0 <= s.recognizer_accuracy <= 1:
@@ -336,6 +340,7 @@ def plan_episodes(spec: StudySpec) -> list[dict]:
                     "trial": next(trial),
                     "max_attempts": spec.max_attempts,
                     "contact_mode": spec.contact_mode,
+                    "time_step": spec.time_step,
                     "timeout_s": spec.episode_timeout_s,
                     "recognizer_accuracy": spec.recognizer_accuracy,
                     "seed": episode_seed(spec.seed, eid),
