@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/convergence.py                       # default episode + scripted grasp
     .venv/bin/python benchmarks/convergence.py diagrams/*.yaml --steps 0.0005 0.001 0.002 0.003
+    .venv/bin/python benchmarks/convergence.py diagrams/*.yaml --contact-mode fidelity --steps 0.001
 
 Episodes run their first attempt only (a second attempt would hide a failed first). Each row
 gives success, score, object slip while lifting and rotating, mean grasp force and epsilon while
@@ -29,6 +30,8 @@ def main(argv=None) -> int:
     ap.add_argument("scenarios", nargs="*", type=Path,
                     default=[default_scenario_path(), scripted_scenario_path()])
     ap.add_argument("--steps", nargs="+", type=float, default=[0.0005, 0.001, 0.002, 0.003])
+    ap.add_argument("--contact-mode", choices=["fast", "fidelity"], default=None,
+                    help="run every scenario in this contact mode (default: each file's own)")
     a = ap.parse_args(argv)
     print(f"{'scenario':28s} {'step':>6s} {'ok':>3s} {'score':>5s} {'slipL mm':>8s} {'deg':>5s} "
           f"{'slipR mm':>8s} {'deg':>5s} {'force N':>7s} {'eps':>6s} {'rtf':>5s} {'wall s':>6s}")
@@ -37,7 +40,7 @@ def main(argv=None) -> int:
         sc = load_scenario(path)
         rows = []
         for dt in a.steps:
-            o = outcome_at_step(sc, dt)
+            o = outcome_at_step(sc, dt, contact_mode=a.contact_mode)
             rows.append(o)
             print(f"{path.name:28s} {dt * 1e3:5.2g}ms {'yes' if o['success'] else 'NO':>3s} {o['score']:5d} "
                   f"{o['slip_lifting_m'] * 1e3:8.2f} {o['slip_lifting_deg']:5.2f} {o['slip_rotating_m'] * 1e3:8.2f} "

@@ -36,8 +36,10 @@ class Tolerances:
 TOLERANCES = Tolerances()
 
 
-def outcome_at_step(scenario: Scenario, time_step: float, first_attempt_only: bool = True) -> dict:
-    """Run ``scenario`` with plant step ``time_step`` (s); returns its outcome summary.
+def outcome_at_step(scenario: Scenario, time_step: float, first_attempt_only: bool = True,
+                    contact_mode: str | None = None) -> dict:
+    """Run ``scenario`` with plant step ``time_step`` (s) (and ``contact_mode`` if given);
+    returns its outcome summary.
 
     Keys: ``time_step``, ``success``, ``score``, ``slip_lifting_m/deg``, ``slip_rotating_m/deg``,
     ``grasp_force_N`` and ``epsilon`` (scripted grasps only: mean over the hold after lifting),
@@ -46,6 +48,8 @@ def outcome_at_step(scenario: Scenario, time_step: float, first_attempt_only: bo
     """
     sc = copy.deepcopy(scenario)
     sc.time_step = float(time_step)
+    if contact_mode is not None:
+        sc.contact_mode = contact_mode
     sc.outputs.plots = False
     wall0 = time.perf_counter()
     if sc.episode is not None:

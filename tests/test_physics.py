@@ -37,17 +37,17 @@ def test_wrist_keeps_still_while_the_user_reaches_at_a_fine_step():
     assert abs(np.degrees(np.mean(rolls[late]) - np.mean(rolls[:10]))) < 4.0
 
 
-@pytest.fixture(scope="module")
-def default_episode_outcomes():
-    sc = load_scenario(default_scenario_path())
-    return [outcome_at_step(sc, dt) for dt in STEPS]
+ONE_EPISODE_PER_SCHEME = ("default.yaml", "sap_tomato_soup_can.yaml", "csc_tomato_soup_can.yaml")
 
 
 @pytest.mark.slow
-def test_default_episode_converges_in_the_step(default_episode_outcomes):
-    """The default SAC episode succeeds at 0.5, 1 and 2 ms in its first attempt, with the same
-    score and slips within the stated tolerances (convergence.TOLERANCES)."""
-    assert convergence_failures(default_episode_outcomes) == []
+@pytest.mark.parametrize("name", ONE_EPISODE_PER_SCHEME)
+def test_one_episode_per_scheme_converges_in_the_step(name):
+    """The soup-can episode of each scheme (default.yaml is SAC) succeeds at 0.5, 1 and 2 ms in
+    its first attempt, with the same score and slips within convergence.TOLERANCES."""
+    sc = load_scenario(default_scenario_path().parent / name)
+    outcomes = [outcome_at_step(sc, dt) for dt in STEPS]
+    assert convergence_failures(outcomes) == []
 
 
 @pytest.mark.slow
@@ -98,9 +98,9 @@ def test_unphysical_contact_parameter_is_an_error_naming_it(field, value):
         ContactMaterial(**{field: value})
 
 
-# default.yaml and scripted_grasp.yaml are checked at 0.5, 1 and 2 ms above
+# the convergence tests above run these at 0.5, 1 and 2 ms already
 SHIPPED = sorted(p for p in default_scenario_path().parent.glob("*.yaml")
-                 if p.name not in (default_scenario_path().name, scripted_scenario_path().name))
+                 if p.name not in ONE_EPISODE_PER_SCHEME + (scripted_scenario_path().name,))
 KNOWN_FAILURE = "# KNOWN FAILURE"
 
 
