@@ -48,13 +48,18 @@ class RigRun:
 
 
 def run_hand_in_air(command: PiecewisePolynomial, duration: float, customize=None,
-                    scenario: Scenario | None = None, log_period: float = 0.005) -> RigRun:
-    """Hold the hand still in the air, play ``command`` (3: thumb, fingers, wrist rad)."""
+                    scenario: Scenario | None = None, log_period: float = 0.005,
+                    mount_pose=None) -> RigRun:
+    """Hold the hand still in the air, play ``command`` (3: thumb, fingers, wrist rad).
+
+    ``mount_pose``: mount positions (x, y, z, yaw, pitch, roll), default ``HAND_IN_AIR``.
+    """
+    pose = np.asarray(HAND_IN_AIR if mount_pose is None else mount_pose, float)
     scenario = scenario or Scenario()
     st = build_station(scenario, customize=customize)
     b = DiagramBuilder()
     s = b.AddSystem(st.diagram)
-    src = b.AddSystem(ConstantVectorSource(np.r_[HAND_IN_AIR, np.zeros(6)]))
+    src = b.AddSystem(ConstantVectorSource(np.r_[pose, np.zeros(6)]))
     b.Connect(src.get_output_port(), s.GetInputPort("forearm_desired_state"))
     hs = b.AddSystem(TrajectorySource(command))
     b.Connect(hs.get_output_port(), s.GetInputPort("hand_command"))
@@ -64,7 +69,7 @@ def run_hand_in_air(command: PiecewisePolynomial, duration: float, customize=Non
     sim = Simulator(d)
     ctx = sim.get_mutable_context()
     pc = st.plant.GetMyMutableContextFromRoot(ctx)
-    st.plant.SetPositions(pc, st.mount, HAND_IN_AIR)
+    st.plant.SetPositions(pc, st.mount, pose)
     st.plant.SetFreeBodyPose(pc, st.object_body, RigidTransform([0.4, 0.3, 0.1]))
     st.open_thumb(pc)
     sim.AdvanceTo(duration)

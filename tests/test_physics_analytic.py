@@ -186,3 +186,21 @@ def test_stall_grasp_force_on_other_objects(name):
     sc = load_scenario(data=f"object: {{name: {name}}}\nforearm: {{approach: side}}\noutputs: {{plots: false}}")
     f, weight = _hold_contacts(sc)
     assert f["fingers_sum_N"] == pytest.approx(40.5, rel=0.30)
+
+
+def test_closing_time_holds_against_and_with_gravity():
+    """The fingers close in the published 0.73 s whether they lift their own weight (palm up) or
+    fall with it (palm down): the velocity loop, not the load, sets the closing speed."""
+    from drake_prosthesis.testing import HAND_IN_AIR, run_hand_in_air, step_command
+
+    times = []
+    for roll in (0.0, math.pi):
+        pose = HAND_IN_AIR.copy()
+        pose[5] = roll
+        run = run_hand_in_air(step_command(0.1, 1.0, 1.0), 1.3, mount_pose=pose)
+        fingers = run.motor_state[1]
+        travel = run.station.motors["fingers"].travel_turns
+        assert fingers.max() > 0.9 * travel
+        times.append(run.times[np.argmax(fingers >= 0.95 * travel)] - 0.1)
+    assert all(0.73 * 0.85 < t < 0.73 * 1.15 for t in times), times
+    assert abs(times[0] - times[1]) < 0.02, times
