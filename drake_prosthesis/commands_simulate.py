@@ -24,11 +24,33 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+def prepare_output_dir(out: Path) -> Path:
+    """Create the output folder now, before a long run; a path under a file, or one that cannot
+    be written, is a one-line UserError naming it."""
+    from drake_prosthesis.errors import UserError
+
+    out = Path(out)
+    for parent in [out, *out.parents]:
+        if parent.exists() and not parent.is_dir():
+            raise UserError(f"--out {out}: {parent} is a file, not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write_test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        raise UserError(f"--out {out}: cannot write there ({err.strerror})") from None
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     from drake_prosthesis.scenario import default_scenario_path, load_scenario
 
     path = Path(args.scenario) if args.scenario else default_scenario_path()
     scenario = load_scenario(path)
+    prepare_output_dir(Path(args.out))
+    if args.record:
+        prepare_output_dir(Path(args.record).parent)
     meshcat = None
     if args.meshcat or args.record:
         from pydrake.geometry import Meshcat, MeshcatParams

@@ -11,7 +11,7 @@ import math
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Optional
+from typing import Optional
 
 from drake_prosthesis.errors import UserError
 from drake_prosthesis.yaml_schema import check_against_schema
@@ -122,7 +122,7 @@ class EpisodeConfig:
     ``subject_index`` drawn from the subject distribution with ``subject_seed``."""
     subject_seed: int = 0
     subject_index: int = 0
-    subject_distribution: Dict[str, List[float]] = field(default_factory=dict)
+    subject_distribution: dict[str, list[float]] = field(default_factory=dict)
     """sampled subjects: population overrides, ``parameter: [median, log-normal sigma]`` of
     ``virtual_user.SubjectDistribution`` (e.g. ``reaction_time_s: [0.5, 0.2]``)."""
     recognizer_accuracy: float = 1.0
@@ -170,9 +170,72 @@ class Scenario:
         return 0.002 if self.contact_mode == "fast" else 0.001
 
 
+# Range of every numeric key, (low, high, unit / why), inclusive. Every numeric key is also
+# checked to be finite. The ranges keep a run physical and bounded in time and memory: the object
+# on the 1.2 x 0.9 m table with its footprint, the wrist within its +/-90 deg, phases of at most
+# tens of seconds (a 1e7 s hold asked for a 44.7 GiB log), loggers no faster than the plant.
+NUMERIC_RANGES: dict[str, tuple[float, float, str]] = {
+    "object.x": (-0.5, 0.5, "m, on the table (its top spans -0.6..0.6)"),
+    "object.y": (-0.35, 0.35, "m, on the table (its top spans -0.45..0.45)"),
+    "object.yaw_deg": (-360.0, 360.0, "deg"),
+    "forearm.standoff": (0.0, 0.5, "m"),
+    "forearm.clearance": (0.0, 0.05, "m"),
+    "forearm.top_clearance": (0.0, 0.1, "m"),
+    "forearm.hand_yaw_deg": (-180.0, 180.0, "deg"),
+    "forearm.grasp_height": (0.0, 0.5, "m above the table"),
+    "forearm.start_delay": (0.0, 10.0, "s"),
+    "forearm.reach_duration": (0.0, 10.0, "s"),
+    "forearm.close_duration": (0.0, 10.0, "s"),
+    "forearm.lift_height": (0.0, 0.5, "m"),
+    "forearm.lift_duration": (0.0, 10.0, "s"),
+    "forearm.hold_duration": (0.0, 30.0, "s"),
+    "forearm.rotate_angle_deg": (-180.0, 180.0, "deg"),
+    "forearm.rotate_duration": (0.0, 10.0, "s"),
+    "forearm.hold_after_rotate": (0.0, 30.0, "s"),
+    "hand.thumb_closure": (0.0, 1.0, "relative closure"),
+    "hand.finger_closure": (0.0, 1.0, "relative closure"),
+    "hand.wrist_angle_deg": (-90.0, 90.0, "deg, the wrist's range"),
+    "hand.effort_limit": (0.0, 1.0, "fraction of the stall current"),
+    "outputs.log_rate": (1.0, 1000.0, "Hz"),
+    "outputs.quality_rate": (0.1, 100.0, "Hz"),
+    "time_step": (1e-4, 0.01, "s"),
+    "duration": (1e-3, 300.0, "s"),
+    "seed": (0, 2**32 - 1, "a non-negative integer"),
+    "episode.subject_seed": (0, 2**32 - 1, "a non-negative integer"),
+    "episode.subject_index": (0, 10000, "a subject of the sampled population"),
+    "episode.recognizer_accuracy": (0.0, 1.0, "probability"),
+    "episode.distance_threshold_m": (1e-3, 1.2, "m, within the distance sensor's range"),
+    "episode.max_attempts": (1, 10, "trials"),
+    "episode.attempt_timeout_s": (1.0, 120.0, "s of simulated time"),
+    "episode.csc_forearm_roll_deg": (-90.0, 90.0, "deg"),
+    "episode.top_wrist_gain": (0.0, 2.0, "scale of the demonstrated wrist motion"),
+    "episode.side_wrist_gain": (0.0, 2.0, "scale of the demonstrated wrist motion"),
+}
+
+
+def _check_numbers(node, prefix: str = "") -> None:
+    """Every int/float field of a scenario dataclass tree is finite and within NUMERIC_RANGES."""
+    for f in dataclasses.fields(node):
+        v = getattr(node, f.name)
+        name = f"{prefix}{f.name}"
+        if dataclasses.is_dataclass(v):
+            _check_numbers(v, name + ".")
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            continue
+        if not math.isfinite(v):
+            raise UserError(f"{name}: must be a finite number, got {v}")
+        if name in NUMERIC_RANGES:
+            lo, hi, unit = NUMERIC_RANGES[name]
+            if not lo <= v <= hi:
+                raise UserError(f"{name}: must be in [{lo:g}, {hi:g}] ({unit}), got {v:g}")
+
+
 def validate_scenario(s: Scenario) -> Scenario:
     """Check values the YAML types cannot; raises UserError naming the field."""
     from drake_prosthesis.objects import OBJECTS
+
+    _check_numbers(s)
 
     if s.hand_size not in ("female", "male"):
         raise UserError(f"hand_size: must be 'female' or 'male', got {s.hand_size!r}")
@@ -206,8 +269,18 @@ def validate_scenario(s: Scenario) -> Scenario:
         raise UserError(f"duration: must be positive, got {s.duration}")
     if not s.outputs.log_rate > 0 or not s.outputs.quality_rate > 0:
         raise UserError("outputs.log_rate and outputs.quality_rate must be positive")
+    if s.forearm.grasp_height is not None and not 0 < s.forearm.grasp_height <= OBJECTS[s.object.name].height:
+        raise UserError(f"forearm.grasp_height: must be in (0, {OBJECTS[s.object.name].height:g}] m, the "
+                        f"height of {s.object.name}, got {s.forearm.grasp_height:g}")
     if s.episode is not None:
         _validate_episode(s.episode)
+        if s.episode.subject_distribution:
+            from drake_prosthesis.episode import subject_distribution
+
+            try:
+                subject_distribution(s.episode.subject_distribution)
+            except UserError as err:
+                raise UserError(f"episode.{err}") from None
     return s
 
 
@@ -237,34 +310,33 @@ def _validate_episode(e: EpisodeConfig) -> None:
 
 def load_scenario(path: str | Path | None = None, data: str | None = None) -> Scenario:
     """Load and validate a scenario file (or YAML text); errors are UserError one-liners."""
+    import yaml
     from pydrake.common.yaml import yaml_load_typed
+
+    from drake_prosthesis.yaml_schema import load_yaml_text, read_text_file
 
     if path is not None:
         path = Path(path)
-        if not path.exists():
-            raise UserError(f"scenario file not found: {path}")
-        data = path.read_text()
+        data = read_text_file(path, "scenario file")
     if data is None:
         return validate_scenario(Scenario())
-    import yaml
-
     where = f"{path}: " if path is not None else ""
-    try:
-        tree = yaml.safe_load(data)
-    except yaml.YAMLError as err:
-        raise UserError(f"{where}not valid YAML: {' '.join(str(err).split())}") from None
+    tree = load_yaml_text(data, where)
     if tree is None:  # an empty file: all defaults
         return validate_scenario(Scenario())
     try:
         check_against_schema(tree, Scenario, root="scenario")
     except UserError as err:
         raise UserError(f"{where}{err}") from None
-    try:
-        scenario = yaml_load_typed(schema=Scenario, data=data)
+    try:  # Drake's loader reads our parse, so both agree on what each value is
+        scenario = yaml_load_typed(schema=Scenario, data=yaml.safe_dump(tree))
     except Exception as err:  # yaml / type errors from the loader
         msg = " ".join(str(err).split())
         raise UserError(f"{where}invalid scenario: {msg}") from None
-    return validate_scenario(scenario)
+    try:
+        return validate_scenario(scenario)
+    except UserError as err:
+        raise UserError(f"{where}{err}") from None
 
 
 def scripted_scenario_path() -> Path:

@@ -5,9 +5,62 @@ the key; this check does, in one line (``forearm.lift_hieght: unknown key; known
 """
 
 import dataclasses
+import re
 import typing
 
+import yaml
+
 from drake_prosthesis.errors import UserError
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """PyYAML's safe loader that refuses duplicate keys (PyYAML keeps the last one silently) and
+    reads YAML 1.2 floats such as ``1e-9`` (YAML 1.1 would make them strings)."""
+
+
+def _mapping_without_duplicates(loader, node, deep=False):
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark)
+        seen.add(key)
+    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_without_duplicates)
+_StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
+
+
+def load_yaml_text(text: str, where: str = ""):
+    """Parse YAML text strictly (no duplicate keys); a syntax error becomes a one-line UserError
+    prefixed with ``where`` (e.g. the file's path and ': ')."""
+    try:
+        return yaml.load(text, Loader=_StrictLoader)
+    except yaml.YAMLError as err:
+        raise UserError(f"{where}not valid YAML: {' '.join(str(err).split())}") from None
+
+
+def read_text_file(path, what: str = "file") -> str:
+    """A text file's contents; a missing file, a folder, an unreadable or non-UTF-8 file is a
+    one-line UserError naming the path."""
+    from pathlib import Path
+
+    path = Path(path)
+    if not path.exists():
+        raise UserError(f"{what} not found: {path}")
+    if path.is_dir():
+        raise UserError(f"{path}: is a folder, expected a {what}")
+    try:
+        return path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise UserError(f"{path}: not a text (UTF-8) {what}: byte {err.start} cannot be decoded") from None
+    except OSError as err:
+        raise UserError(f"{path}: cannot be read: {err.strerror}") from None
 
 
 def check_against_schema(node, schema, where: str = "", root: str = "file") -> None:

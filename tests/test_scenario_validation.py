@@ -1,0 +1,73 @@
+"""Broken scenario files end in a one-line error naming the key, never a traceback or a run that
+does not end (issue: nothing crashes, hangs or leaks)."""
+
+import pytest
+
+from drake_prosthesis import cli
+from drake_prosthesis.errors import UserError
+from drake_prosthesis.scenario import load_scenario
+
+BROKEN = [
+    ("forearm: {lift_height: .nan}", "forearm.lift_height"),
+    ("forearm: {lift_height: -0.1}", "forearm.lift_height"),
+    ("object: {x: .inf}", "object.x"),
+    ("object: {x: 100}", "object.x"),
+    ("object: {y: -3.0}", "object.y"),
+    ("object: {yaw_deg: .nan}", "object.yaw_deg"),
+    ("episode: {attempt_timeout_s: .inf}", "episode.attempt_timeout_s"),
+    ("episode: {attempt_timeout_s: 1e6}", "episode.attempt_timeout_s"),
+    ("episode: {subject_index: 100000000}", "episode.subject_index"),
+    ("episode: {max_attempts: 1000}", "episode.max_attempts"),
+    ("episode: {top_wrist_gain: 1e9}", "episode.top_wrist_gain"),
+    ("hand: {wrist_angle_deg: .nan}", "hand.wrist_angle_deg"),
+    ("hand: {wrist_angle_deg: 400}", "hand.wrist_angle_deg"),
+    ("duration: .inf", "duration"),
+    ("duration: 1e9", "duration"),
+    ("time_step: 1e-9", "time_step"),
+    ("outputs: {log_rate: 1e9}", "outputs.log_rate"),
+    ("outputs: {quality_rate: .nan}", "outputs.quality_rate"),
+    ("forearm: {hold_duration: 1e7}", "forearm.hold_duration"),
+    ("forearm: {rotate_angle_deg: 1e4}", "forearm.rotate_angle_deg"),
+    ("forearm: {grasp_height: 0.5}", "forearm.grasp_height"),
+    ("forearm: {standoff: .inf}", "forearm.standoff"),
+    ("seed: -1", "seed"),
+    ("seed: 1\nseed: 2", "duplicate key 'seed'"),
+    ("object: {name: apple, name: tomato_soup_can}", "duplicate key 'name'"),
+    ("episode: {subject: sampled, subject_distribution: {bogus: [1, 2]}}", "episode.subject_distribution.bogus"),
+    ("episode: {subject: sampled, subject_distribution: {reaction_time_s: [-1, 0.2]}}",
+     "episode.subject_distribution.reaction_time_s"),
+]
+
+
+@pytest.mark.parametrize("text,key", BROKEN, ids=[k for _, k in BROKEN])
+def test_broken_value_is_an_error_naming_the_key(text, key):
+    with pytest.raises(UserError, match=key.replace(".", r"\.")):
+        load_scenario(data=text)
+
+
+def test_subject_distribution_can_be_used_in_a_scenario():
+    s = load_scenario(data="episode: {subject: sampled, subject_distribution: {reaction_time_s: [0.5, 0.2]}}")
+    assert s.episode.subject_distribution == {"reaction_time_s": [0.5, 0.2]}
+
+
+def test_yaml_1_2_exponent_floats_are_numbers():
+    assert load_scenario(data="time_step: 1e-3").time_step == pytest.approx(0.001)
+
+
+@pytest.mark.parametrize("content", [b"\xff\xfe\x00garbage\x81", None])
+def test_unreadable_scenario_file_is_a_one_line_error(tmp_path, capsys, content):
+    path = tmp_path / "scenario.yaml"
+    if content is None:
+        path.mkdir()  # a folder where a file is expected
+    else:
+        path.write_bytes(content)
+    assert cli.main(["simulate", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(path) in err[0]
+
+
+def test_out_under_a_regular_file_fails_before_the_run(tmp_path, capsys):
+    blocker = tmp_path / "report"
+    blocker.write_text("not a folder")
+    assert cli.main(["simulate", "--out", str(blocker / "sub")]) == 2
+    assert "is a file" in capsys.readouterr().err
