@@ -81,3 +81,16 @@ def test_bad_parameters_are_named():
         DistanceSensorParams(min_range_m=2.0).validate()
     with pytest.raises(ValueError, match="dropout_windows"):
         DistanceSensorParams(dropout_windows=[(1.0, 0.5)]).validate()
+
+
+@pytest.mark.parametrize("gap", [0.005, 0.002])
+def test_nearer_than_the_minimum_range_reads_too_close(gap):
+    """The sensor face 5 or 2 mm above the box (minimum range 10 mm): status too close, distance
+    reads the 10 mm minimum -- not out of range, and not the box's far side seen through a
+    clipped near face (which the 2 mm case read before: 0.202 m)."""
+    from drake_prosthesis.systems.distance import STATUS_TOO_CLOSE
+
+    p = DistanceSensorParams(seed=1)
+    r = readings(*build(BOX_TOP + gap + PALM_THICKNESS / 2 + 0.001, p), 0.1)
+    assert np.all(r[:, 1] == STATUS_TOO_CLOSE) and np.all(r[:, 0] == p.min_range_m)
+    assert np.all(r[:, 2] == pytest.approx(gap, abs=1e-4))

@@ -188,3 +188,16 @@ def test_bad_parameters_are_named():
         SemiAutonomousParams(scheme="XYZ").validate()
     with pytest.raises(ValueError, match="distance_threshold_m"):
         SemiAutonomousParams(distance_threshold_m=0).validate()
+
+
+def test_a_too_close_reading_triggers_the_closing():
+    """Nearer than the sensor's 1 cm minimum range (status too close, distance reads 1 cm): the
+    palm is at the object, so the closing starts; an out-of-range reading still does not."""
+    from drake_prosthesis.systems.distance import STATUS_OUT_OF_RANGE, STATUS_TOO_CLOSE
+
+    r = to_suggestion(Rig())
+    r.command()
+    r.step(0.5, distance=[0.3], distance_status=[STATUS_OUT_OF_RANGE])
+    assert r.state is SacState.PRESHAPING
+    r.step(0.1, distance=[0.01], distance_status=[STATUS_TOO_CLOSE])
+    assert r.state is SacState.CLOSING

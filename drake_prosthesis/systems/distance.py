@@ -24,7 +24,10 @@ from pydrake.systems.sensors import CameraInfo, ImageDepth32F, RgbdSensor
 from drake_prosthesis.systems.sensor_signal import CounterNoise
 
 #: ``status`` output codes.
-STATUS_OK, STATUS_OUT_OF_RANGE, STATUS_DROPOUT = 0, 1, 2
+STATUS_OK, STATUS_OUT_OF_RANGE, STATUS_DROPOUT, STATUS_TOO_CLOSE = 0, 1, 2, 3
+#: Codes whose distance a controller may use: a valid reading, or one below the minimum range
+#: (the surface is nearer than ``min_range_m``: the distance output then is ``min_range_m``).
+USABLE_STATUS = (STATUS_OK, STATUS_TOO_CLOSE)
 
 DEFAULT_RENDERER = "vtk"
 
@@ -94,7 +97,10 @@ class DistanceSensorParams:
             info = CameraInfo(1, 1, 200.0, 200.0, 0.5, 0.5)  # a 1x1 CameraInfo by fov is rejected
         else:
             info = CameraInfo(n, n, np.radians(self.fov_deg))
-        near = min(0.5 * self.min_range_m, 0.005)
+        # Render from 0.1 mm on: geometry nearer than the clipping plane is not drawn, so with a
+        # clipping plane at the minimum range a palm at the object saw through it (the far side,
+        # 0.2 m away in a test) instead of reading too close.
+        near = 1e-4
         core = RenderCameraCore(self.renderer_name, info, ClippingRange(near, self.max_range_m * 1.5), RigidTransform())
         return DepthRenderCamera(core, DepthRange(near * 1.01, self.max_range_m * 1.4))
 
@@ -107,7 +113,9 @@ class DistanceSensor(LeafSystem):
     input ``depth_image`` (abstract ``ImageDepth32F``): from an ``RgbdSensor`` on the sensor frame.
     output ``distance`` (1,): measured distance along the ray, m. Out of range: ``max_range_m``;
         on a dropout the last reading is held.
-    output ``status`` (1,): ``STATUS_OK`` 0, ``STATUS_OUT_OF_RANGE`` 1, ``STATUS_DROPOUT`` 2.
+    output ``status`` (1,): ``STATUS_OK`` 0, ``STATUS_OUT_OF_RANGE`` 1 (beyond the maximum or no
+        return), ``STATUS_DROPOUT`` 2, ``STATUS_TOO_CLOSE`` 3 (nearer than the minimum range:
+        the distance reads ``min_range_m``, an upper bound of the true one).
     output ``true_distance`` (1,): the rendered distance before noise (inf if nothing is hit).
     """
 
@@ -136,10 +144,14 @@ class DistanceSensor(LeafSystem):
             return  # distance keeps its last value; no render is needed
         depth = np.asarray(self._in.Eval(context).data, float).ravel()
         finite = depth[np.isfinite(depth) & (depth > 0)]
-        d_true = float(finite.min()) if finite.size else np.inf
+        # 0 is the renderer's "nearer than the depth range" (under 0.1 mm: the sensor touches)
+        d_true = 0.0 if np.any(depth == 0) else float(finite.min()) if finite.size else np.inf
         d = d_true + (p.noise_std_m + p.noise_std_relative * min(d_true, p.max_range_m)) * self._noise.at(k)[0]
-        if not np.isfinite(d) or d > p.max_range_m or d < p.min_range_m:
-            discrete_state.set_value(self._dist, [p.max_range_m if not d < p.min_range_m else p.min_range_m])
+        if d < p.min_range_m:
+            discrete_state.set_value(self._dist, [p.min_range_m])
+            discrete_state.set_value(self._status, [STATUS_TOO_CLOSE])
+        elif not np.isfinite(d) or d > p.max_range_m:
+            discrete_state.set_value(self._dist, [p.max_range_m])
             discrete_state.set_value(self._status, [STATUS_OUT_OF_RANGE])
         else:
             discrete_state.set_value(self._dist, [d])

@@ -28,8 +28,9 @@ Defined behaviour on failures (the ``message`` field of ``display``):
 * EMG faults: the decoder issues no commands while a channel is faulted; the controller keeps
   its state -- a held object is never dropped because of an electrode fault; in SAP a faulted
   flexor (never active) pauses the closing.
-* distance sensor dropout or out of range (status != 0) or a non-finite reading: no trigger;
-  the preshape waits (the user can abort with a shake).
+* distance sensor dropout, out of range or a non-finite reading: no trigger; the preshape waits
+  (the user can abort with a shake). A reading nearer than the sensor's minimum range (status
+  too close) does trigger: the palm is at the object.
 * non-finite IMU approach: the last approach is kept; a non-finite shake count is ignored.
 """
 
@@ -45,6 +46,7 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import Context, LeafSystem, State
 
+from drake_prosthesis.systems.distance import USABLE_STATUS
 from drake_prosthesis.systems.trajectory_source import GraspCommand, TrajectoryPhase
 from drake_prosthesis.systems.virtual_user import Display
 
@@ -175,7 +177,8 @@ class SemiAutonomousController(LeafSystem):
     recognition_count : (1,) recognizer results so far.
     approach : (1,) ``GestureDetector`` approach (0 top, 1 side).
     shake_count : (1,) ``GestureDetector`` shakes so far.
-    distance : (1,) palm ToF distance, m; ``distance_status`` (1,) 0 = valid (optional: valid).
+    distance : (1,) palm ToF distance, m; ``distance_status`` (1,) a ``distance`` status code
+        (optional: valid); valid and too-close readings can trigger the closing.
     trajectory_phase : (1,) ``SynergyTrajectorySource`` phase (CLOSING -> HOLDING).
 
     Output ports
@@ -335,7 +338,7 @@ class SemiAutonomousController(LeafSystem):
                 self._enter(m, SacState.OPENING, t, SacMessage.ABORTED)
             elif p.scheme == "SAC":
                 d = self._read(self._dist, context, [math.inf])[0]
-                ok = self._read(self._dist_status, context, [0.0])[0] == 0.0
+                ok = self._read(self._dist_status, context, [0.0])[0] in USABLE_STATUS
                 if ok and d < p.distance_threshold_m and dt_state >= p.min_preshape_s:
                     m.command, m.closing_rate = int(GraspCommand.CLOSE), 1.0
                     self._enter(m, SacState.CLOSING, t)
