@@ -80,3 +80,15 @@ def test_bad_parameters_are_rejected():
         CascadedMotorController(mc.MotorParams("x", -1.0, 1.0, 0.1))
     with pytest.raises(ValueError, match="period"):
         CascadedMotorController(finger_motor(), period=0.0)
+
+
+def test_nan_effort_keeps_the_last_valid_effort():
+    """A NaN on the effort input (a faulty grip-force signal) keeps the last valid effort: the
+    current stays at 0.25 of the limit instead of jumping to full force."""
+    motor = thumb_motor()
+    ctrl = CascadedMotorController(motor, period=0.001)
+    ctx = _step(ctrl, 1.0, 0.0, 0.0, effort=0.25)
+    ctx = _step(ctrl, 1.0, 0.0, 0.0, effort=float("nan"), context=ctx, n=5)
+    assert ctrl.GetOutputPort("current").Eval(ctx)[0] == pytest.approx(0.25 * motor.current_limit)
+    fresh = _step(ctrl, 1.0, 0.0, 0.0, effort=float("nan"))  # no valid effort yet: full
+    assert ctrl.GetOutputPort("current").Eval(fresh)[0] == pytest.approx(motor.current_limit)

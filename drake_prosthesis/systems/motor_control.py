@@ -126,7 +126,8 @@ class CascadedMotorController(LeafSystem):
     position : (n,) motor positions, turns from fully open.
     velocity : (n,) motor velocities, turns/s.
     effort_limit : (n,) optional, fraction in [0, 1] of each current limit (grasp force by
-        fragility); unconnected means 1. NaN means 1.
+        fragility); unconnected means 1. A NaN keeps the last valid effort (1 before any): a
+        faulty effort signal neither drops a held object nor squeezes it at full force.
 
     Output ports
     ------------
@@ -157,9 +158,9 @@ class CascadedMotorController(LeafSystem):
         self.velocity_port = self.DeclareVectorInputPort("velocity", n)
         self.effort_limit_port = self.DeclareVectorInputPort("effort_limit", n)
         # state: torque (n, N m) alone, so the hot output is a state output port; then
-        # [integral (deg s), current (mA), v_cmd (turns/s), target (turns)] x n.
+        # [integral (deg s), current (mA), v_cmd (turns/s), target (turns), effort (1)] x n.
         self._torque = self.DeclareDiscreteState(n)
-        self._memory = self.DeclareDiscreteState(4 * n)
+        self._memory = self.DeclareDiscreteState([0.0] * (4 * n) + [1.0] * n)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareStateOutputPort("torque", self._torque)
         self.DeclareVectorOutputPort("current", n, lambda c, o: self._copy(c, o, 1),
@@ -178,18 +179,19 @@ class CascadedMotorController(LeafSystem):
         n = self.n
         memory = context.get_discrete_state(self._memory).value().tolist()
         integral = memory[:n]
-        target = memory[3 * n:]
-        out_i, out_tau, out_cur, out_v, out_t = [], [], [], [], []
+        target = memory[3 * n:4 * n]
+        effort = memory[4 * n:]
+        out_i, out_tau, out_cur, out_v, out_t, out_e = [], [], [], [], [], []
         dt = self.period
         for k, (travel, kp, ki, vmax, kv, imax, ilim, kt) in enumerate(self._k):
             c = cmd[k]
             tgt = target[k]
             if c == c:  # not NaN
                 tgt = (0.0 if c < 0.0 else 1.0 if c > 1.0 else c) * travel
-            frac = 1.0
+            frac = 1.0 if eff is None else effort[k]
             if eff is not None:
                 f = eff[k]
-                if f == f:
+                if f == f:  # not NaN; else the last valid effort
                     frac = 0.0 if f < 0.0 else 1.0 if f > 1.0 else f
             integ = integral[k]
             error_deg = 360.0 * (tgt - pos[k])
@@ -205,8 +207,9 @@ class CascadedMotorController(LeafSystem):
             out_cur.append(current)
             out_v.append(v_cmd)
             out_t.append(tgt)
+            out_e.append(frac)
         discrete_state.set_value(self._torque, out_tau)
-        discrete_state.set_value(self._memory, out_i + out_cur + out_v + out_t)
+        discrete_state.set_value(self._memory, out_i + out_cur + out_v + out_t + out_e)
 
     def _copy(self, context, output, block):
         n = self.n
@@ -218,4 +221,4 @@ class CascadedMotorController(LeafSystem):
 
     def target(self, context):
         """Current position targets (n,), turns."""
-        return context.get_discrete_state(self._memory).value()[3 * self.n:].copy()
+        return context.get_discrete_state(self._memory).value()[3 * self.n:4 * self.n].copy()
