@@ -279,6 +279,7 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
         b.Connect(roll.get_output_port(), traj.GetInputPort("forearm_roll"))
         hand_source = traj
         loggers["distance"] = LogVectorOutput(tof.GetOutputPort("distance"), b, 1 / 30.0)
+        loggers["distance_status"] = LogVectorOutput(tof.GetOutputPort("status"), b, 1 / 30.0)
     else:
         ctrl = b.AddNamedSystem("controller", SequentialController(csc_params))
         b.Connect(st.GetOutputPort("motor_state"), ctrl.GetInputPort("motor_state"))
@@ -296,6 +297,8 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
     loggers["action"] = LogVectorOutput(user.GetOutputPort("action_index"), b, 0.01)
     loggers["activation"] = LogVectorOutput(user.GetOutputPort("muscle_activation"), b, 0.01)
     loggers["emg_envelope"] = LogVectorOutput(dec.GetOutputPort("envelope_normalized"), b, 0.01)
+    loggers["emg_faults"] = LogVectorOutput(dec.GetOutputPort("fault_flags"), b, 0.01)
+    loggers["imu"] = LogVectorOutput(sensor.GetOutputPort("measurement"), b, 0.01)
     diagram = b.Build()
     diagram.set_name(f"episode_{ep.scheme}_{name}_{ep.approach}")
     return EpisodeDiagram(diagram, station, user, ctrl, dec, loggers, grasp_q, start_q, classes)
@@ -378,6 +381,7 @@ def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bo
         "build_time_s": float(build_s),
         "real_time_factor": float(sim.get_context().get_time() / sim_wall) if sim_wall > 0 else float("inf"),
     }
+    out["faults"] = _fault_summary(logs)
     if ep.scheme in ("sac", "sap"):
         m = ed.controller.memory(sim.get_context())
         obj, appr = (ed.controller.candidates[m.candidate], APPROACH_NAMES[m.approach]) \
@@ -385,6 +389,8 @@ def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bo
         out["controller"] = {
             "states": [[tt, SacState(s).name] for tt, s in m.history],
             "final_state": SacState(m.state).name, "message": SacMessage(m.message).name,
+            "state_durations_s": _state_durations(m.history, out["sim_time_s"]),
+            "object_lost_at_s": m.object_lost_at if m.object_lost_at >= 0 else None,
             "executed_object": obj, "executed_approach": appr, "images_taken": int(m.captures)}
     else:
         c = ed.controller
@@ -393,6 +399,35 @@ def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bo
                              "final_mode": ["hand", "wrist"][int(c.GetOutputPort("mode").Eval(cc)[0])]}
     return out, {"logs": logs, "times": times, "X_PO": X_PO, "object_z": z, "phases": phases,
                  "station": ed.station, "action_names": ed.user.action_names}
+
+
+def _state_durations(history: list, end: float) -> dict:
+    """Seconds spent in each controller state, from its (time, state) transitions."""
+    out: dict[str, float] = {}
+    for (t0, state), nxt in zip(history, history[1:] + [(end, None)]):
+        name = SacState(state).name
+        out[name] = round(out.get(name, 0.0) + max(0.0, nxt[0] - t0), 4)
+    return out
+
+
+def _fault_summary(logs: dict) -> dict:
+    """What went wrong with the sensors during a trial: seconds with an EMG channel faulted (per
+    channel, flexor then extensor), distance-sensor dropout samples, seconds without IMU data."""
+    out = {}
+    if "emg_faults" in logs:
+        f = logs["emg_faults"].data()
+        dt = float(np.median(np.diff(logs["emg_faults"].sample_times()))) if f.shape[1] > 1 else 0.0
+        out["emg_fault_s"] = [round(float(np.count_nonzero(f[i] != 0) * dt), 3) for i in range(f.shape[0])]
+    if "distance_status" in logs:
+        from drake_prosthesis.systems.distance import STATUS_DROPOUT
+
+        out["distance_dropouts"] = int(np.count_nonzero(logs["distance_status"].data()[0] == STATUS_DROPOUT))
+    if "imu" in logs:
+        m = logs["imu"].data()
+        dt = float(np.median(np.diff(logs["imu"].sample_times()))) if m.shape[1] > 1 else 0.0
+        out["imu_dropout_s"] = round(float(np.count_nonzero(~np.all(np.isfinite(m), axis=0)) * dt), 3)
+    out["any"] = bool(any(v for k, v in out.items() if k != "emg_fault_s") or any(out.get("emg_fault_s", [])))
+    return out
 
 
 def episode_report(scenario: Scenario, meshcat=None, progress: bool = False) -> tuple[dict, dict]:

@@ -83,14 +83,34 @@ def test_bad_parameters_are_named():
         DistanceSensorParams(dropout_windows=[(1.0, 0.5)]).validate()
 
 
-@pytest.mark.parametrize("gap", [0.005, 0.002])
+@pytest.mark.parametrize("gap", [0.006, 0.003])
 def test_nearer_than_the_minimum_range_reads_too_close(gap):
-    """The sensor face 5 or 2 mm above the box (minimum range 10 mm): status too close, distance
+    """The sensor face 6 or 3 mm above the box (minimum range 10 mm): status too close, distance
     reads the 10 mm minimum -- not out of range, and not the box's far side seen through a
-    clipped near face (which the 2 mm case read before: 0.202 m)."""
+    clipped near face (which the 3 mm case read before: 0.203 m)."""
     from drake_prosthesis.systems.distance import STATUS_TOO_CLOSE
 
     p = DistanceSensorParams(seed=1)
     r = readings(*build(BOX_TOP + gap + PALM_THICKNESS / 2 + 0.001, p), 0.1)
     assert np.all(r[:, 1] == STATUS_TOO_CLOSE) and np.all(r[:, 0] == p.min_range_m)
     assert np.all(r[:, 2] == pytest.approx(gap, abs=1e-4))
+
+
+def test_the_palm_sensor_does_not_see_its_own_hand():
+    """On the prosthesis (default episode, hand aimed at the can from 12 cm): the reading is the
+    can's distance, not the palm's own silicone pad 1 mm in front of the sensor."""
+    from pydrake.systems.analysis import Simulator
+
+    from drake_prosthesis.episode import build_episode_diagram
+    from drake_prosthesis.scenario import default_scenario_path, load_scenario
+    from drake_prosthesis.simulate import set_station_state
+
+    sc = load_scenario(default_scenario_path())
+    ed = build_episode_diagram(sc, 0)
+    sim = Simulator(ed.diagram)
+    set_station_state(ed.station, sc, sim.get_mutable_context(), ed.start_q)
+    sim.AdvanceTo(2.0)
+    tof = ed.diagram.GetSubsystemByName("distance_sensor")
+    ctx = tof.GetMyContextFromRoot(sim.get_context())
+    assert tof.GetOutputPort("status").Eval(ctx)[0] == STATUS_OK
+    assert tof.GetOutputPort("distance").Eval(ctx)[0] > 0.05

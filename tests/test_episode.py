@@ -132,3 +132,45 @@ def test_every_scenario_file_loads_and_episode_files_are_named_by_scheme_and_obj
             episodes += 1
     assert {load_scenario(f).episode.scheme for f in files if load_scenario(f).episode} == {"sac", "sap", "csc"}
     assert episodes >= 9
+
+
+def test_trial_reports_sensor_faults_and_time_per_controller_state(monkeypatch):
+    """A distance-sensor dropout and an IMU dropout during the episode are named in the trial's
+    ``faults``; the controller's time in each state adds up to the time after the first command."""
+    import dataclasses as dc
+
+    from drake_prosthesis import episode as ep_mod
+
+    real_tof, real_imu = ep_mod.distance.DistanceSensorParams, ep_mod.imu.ImuParams
+    monkeypatch.setattr(ep_mod.distance, "DistanceSensorParams",
+                        lambda **kw: dc.replace(real_tof(**kw), dropout_windows=[(0.5, 0.8)]))
+    monkeypatch.setattr(ep_mod.imu, "ImuParams",
+                        lambda **kw: dc.replace(real_imu(**kw), dropout_windows=[(0.2, 0.3)]))
+    out, _ = run_attempt(load_scenario(data=SAC_SCENARIO), 0)
+    f = out["faults"]
+    assert f["any"] and f["distance_dropouts"] >= 8 and f["imu_dropout_s"] == pytest.approx(0.1, abs=0.02)
+    assert f["emg_fault_s"] == [0.0, 0.0]
+    c = out["controller"]
+    assert c["object_lost_at_s"] is None
+    first = c["states"][0][0]
+    assert sum(c["state_durations_s"].values()) == pytest.approx(out["sim_time_s"] - first, abs=0.02)
+    json.dumps(out)  # study records carry it
+
+
+def test_a_dropped_object_takes_the_controller_out_of_holding():
+    """A grasp force far too small for the 349 g can (0.5 N): the can falls while lifted; the
+    controller notices that the palm no longer sees it and opens the hand (OBJECT_LOST) rather
+    than staying in HOLDING, and the trial says when."""
+    import dataclasses as dc
+
+    from drake_prosthesis.grasp_db import default_object_database
+    from drake_prosthesis.grasp_db.objects_db import ObjectDatabase
+
+    db = default_object_database()
+    weak = ObjectDatabase([dc.replace(e, grasp_force_N=0.5) for e in db], db.fragility_levels,
+                          db.stall_grasp_force_N)
+    out, _ = run_attempt(load_scenario(data=SAC_SCENARIO), 0, object_db=weak)
+    assert not out["success"]
+    c = out["controller"]
+    assert c["object_lost_at_s"] is not None and c["message"] == "OBJECT_LOST"
+    assert "HOLDING" in c["state_durations_s"] and c["final_state"] in ("OPENING", "IDLE")

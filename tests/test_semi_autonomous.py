@@ -201,3 +201,37 @@ def test_a_too_close_reading_triggers_the_closing():
     assert r.state is SacState.PRESHAPING
     r.step(0.1, distance=[0.01], distance_status=[STATUS_TOO_CLOSE])
     assert r.state is SacState.CLOSING
+
+
+def _holding():
+    r = to_suggestion(Rig())
+    r.command().step(0.3, distance=[0.01], distance_status=[0])
+    r.step(0.1, trajectory_phase=[TrajectoryPhase.HOLDING])
+    assert r.state is SacState.HOLDING
+    return r
+
+
+def test_object_lost_while_holding_opens_the_hand():
+    """The palm sees nothing within 10 cm for 0.3 s while holding (the object fell): the hand
+    opens with message OBJECT_LOST instead of holding on to nothing."""
+    from drake_prosthesis.systems.distance import STATUS_OUT_OF_RANGE
+
+    r = _holding()
+    r.step(0.2, distance=[0.35], distance_status=[0])
+    assert r.state is SacState.HOLDING  # not yet: 0.3 s
+    r.step(0.2, distance=[1.2], distance_status=[STATUS_OUT_OF_RANGE])
+    assert r.state is SacState.OPENING
+    assert SacMessage(int(r.out("display")[3])) is SacMessage.OBJECT_LOST
+    assert r.out("command")[0] == GraspCommand.OPEN
+
+
+def test_a_held_object_and_sensor_dropouts_never_count_as_lost():
+    from drake_prosthesis.systems.distance import STATUS_DROPOUT, STATUS_TOO_CLOSE
+
+    r = _holding()
+    r.step(1.0, distance=[0.01], distance_status=[STATUS_TOO_CLOSE])
+    r.step(1.0, distance=[0.9], distance_status=[STATUS_DROPOUT])  # stale value during a dropout
+    r.step(0.2, distance=[0.3], distance_status=[0])
+    r.step(0.2, distance=[0.02], distance_status=[0])  # seen again before 0.3 s
+    r.step(0.2, distance=[0.3], distance_status=[0])
+    assert r.state is SacState.HOLDING

@@ -97,10 +97,12 @@ class DistanceSensorParams:
             info = CameraInfo(1, 1, 200.0, 200.0, 0.5, 0.5)  # a 1x1 CameraInfo by fov is rejected
         else:
             info = CameraInfo(n, n, np.radians(self.fov_deg))
-        # Render from 0.1 mm on: geometry nearer than the clipping plane is not drawn, so with a
-        # clipping plane at the minimum range a palm at the object saw through it (the far side,
-        # 0.2 m away in a test) instead of reading too close.
-        near = 1e-4
+        # Geometry nearer than the clipping plane is not drawn: with the plane at the minimum
+        # range (5 mm) a palm 2 mm from the object saw through it (the far side, 0.2 m away in a
+        # test). The plane sits just beyond the palm's own silicone pad (its face is 1 mm in
+        # front of the sensor), so the sensor never sees its own hand and reads "too close"
+        # from 2 mm on; nearer than that it cannot tell.
+        near = 0.002
         core = RenderCameraCore(self.renderer_name, info, ClippingRange(near, self.max_range_m * 1.5), RigidTransform())
         return DepthRenderCamera(core, DepthRange(near * 1.01, self.max_range_m * 1.4))
 

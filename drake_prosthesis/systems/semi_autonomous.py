@@ -46,7 +46,7 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import Context, LeafSystem, State
 
-from drake_prosthesis.systems.distance import USABLE_STATUS
+from drake_prosthesis.systems.distance import STATUS_DROPOUT, STATUS_OUT_OF_RANGE, USABLE_STATUS
 from drake_prosthesis.systems.trajectory_source import GraspCommand, TrajectoryPhase
 from drake_prosthesis.systems.virtual_user import Display
 
@@ -68,6 +68,7 @@ class SacMessage(IntEnum):
     ABORTED = 4
     TIMEOUT = 5
     RELEASED = 6
+    OBJECT_LOST = 7
 
 
 SCHEMES = ("SAC", "SAP")
@@ -98,6 +99,12 @@ class SemiAutonomousParams:
         Time spent in ``OPENING`` before ``IDLE``.
     abort_in_holding : bool
         A shake while holding opens the hand (thesis: "at any time").
+    object_lost_distance_m, object_lost_time_s : float
+        While holding, the object counts as lost when the palm distance sensor sees nothing
+        nearer than ``object_lost_distance_m`` (a valid reading beyond it, or out of range) for
+        ``object_lost_time_s``: the hand then opens (``OPENING`` with message ``OBJECT_LOST``)
+        instead of holding on to nothing. A held object sits millimetres to a few centimetres in
+        front of the palm; dropouts count neither way. ``object_lost_distance_m = inf`` disables.
     """
 
     scheme: str = "SAC"
@@ -109,6 +116,8 @@ class SemiAutonomousParams:
     suggestion_timeout_s: float = 30.0
     opening_time_s: float = 0.8
     abort_in_holding: bool = True
+    object_lost_distance_m: float = 0.1
+    object_lost_time_s: float = 0.3
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first bad field."""
@@ -120,10 +129,12 @@ class SemiAutonomousParams:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"SemiAutonomousParams.{name} must be > 0, got {v}")
-        for name in ("min_preshape_s", "opening_time_s"):
+        for name in ("min_preshape_s", "opening_time_s", "object_lost_time_s"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"SemiAutonomousParams.{name} must be >= 0, got {v}")
+        if not self.object_lost_distance_m > 0:  # inf allowed: disabled
+            raise ValueError(f"SemiAutonomousParams.object_lost_distance_m must be > 0, got {self.object_lost_distance_m}")
 
 
 @dataclass
@@ -144,6 +155,8 @@ class _Memory:
     seen_recognitions: float = 0.0
     sap_armed: bool = False
     accepted_commands: int = 0   # EMG commands that changed the state
+    lost_since: float = -1.0     # HOLDING: since when the palm sees no object (-1: it does)
+    object_lost_at: float = -1.0  # when the object was declared lost (-1: never)
     history: list = field(default_factory=list)  # (time, state) transitions
 
     def __deepcopy__(self, memo):
@@ -269,6 +282,22 @@ class SemiAutonomousController(LeafSystem):
             if state is SacState.IDLE:
                 m.candidate, m.approach, m.grasp_index = -1, -1, -1
 
+    def _object_lost(self, m: _Memory, context: Context, t: float) -> bool:
+        """HOLDING: has the palm seen no object for ``object_lost_time_s``?"""
+        p = self.params
+        if not math.isfinite(p.object_lost_distance_m):
+            return False
+        status = self._read(self._dist_status, context, [0.0])[0]
+        d = self._read(self._dist, context, [math.nan])[0]
+        if status == STATUS_DROPOUT or not math.isfinite(d):
+            return False  # no news: keep the timer as it is
+        if status == STATUS_OUT_OF_RANGE or (status in USABLE_STATUS and d > p.object_lost_distance_m):
+            if m.lost_since < 0:
+                m.lost_since = t
+            return t - m.lost_since >= p.object_lost_time_s - 1e-9
+        m.lost_since = -1.0
+        return False
+
     def _suggest(self, m: _Memory, approach_in: float) -> None:
         """Approach from the IMU, limited to what the object allows; grasp index for it."""
         name = self.candidates[m.candidate]
@@ -363,6 +392,9 @@ class SemiAutonomousController(LeafSystem):
             elif command:
                 m.accepted_commands += 1
                 self._enter(m, SacState.OPENING, t, SacMessage.RELEASED)
+            elif self._object_lost(m, context, t):
+                m.object_lost_at = t
+                self._enter(m, SacState.OPENING, t, SacMessage.OBJECT_LOST)
         elif s is SacState.OPENING:
             if dt_state >= p.opening_time_s:
                 self._enter(m, SacState.IDLE, t, SacMessage(m.message))
