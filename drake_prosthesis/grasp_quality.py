@@ -12,7 +12,11 @@ about 16 000 facets). It grows an inner polytope from a simplex with the expandi
 inner polytope closest to the origin, ask for the support point of all wrenches in its normal
 direction, and stop when no wrench lies beyond that facet; then that facet is a facet of the full
 hull and, since the inner polytope lies inside the full hull, it is the closest one. The result is
-the exact minimum facet distance (to ~1e-15 relative), the same number a full Qhull hull gives
+the exact minimum facet distance, the same number a full Qhull hull gives (to ~1e-15 relative for
+well-conditioned sets such as the hand's grasps; for ill-conditioned sets -- contacts far from the
+centre of mass compared with their spread, nearly coplanar cones -- the facets themselves are only
+as accurate as double precision allows, and a result below 1e-11 of the largest wrench
+coordinate reads 0)
 (``ferrari_canny_l1_qhull``, kept as the reference, for benchmarks, and as the fallback should the
 loop ever fail to certify a result).
 
@@ -570,6 +574,10 @@ def wrench_hull_epsilon(wrenches: np.ndarray) -> float:
         raise ValueError("wrenches contain NaN or infinite values")
     if len(w) < 7:
         return 0.0
+    if len(w) > _MAX_WRENCHES:
+        # Qhull's exact hull of that many 6-D points runs for minutes and eats memory.
+        raise ValueError(f"{len(w)} primitive wrenches exceed the {_MAX_WRENCHES} the exact method takes; "
+                         "use fewer contacts or cone edges (num_edges)")
     # Support points along a regular simplex that are affinely independent prove rank 6; otherwise
     # reject quickly: a wrench set that does not span R^6 cannot contain the origin inside.
     simplex = _support_simplex(w)
@@ -625,7 +633,8 @@ def ferrari_canny_l1(
     Raises
     ------
     ValueError
-        On wrong shapes, NaN or infinite values, non-unit normals, ``mu < 0`` or bad ``num_edges``.
+        On wrong shapes, NaN or infinite values, non-unit normals, ``mu < 0``, bad ``num_edges``,
+        or more than 32768 primitive wrenches (contacts x ``num_edges``).
     """
     w = _grasp_wrenches(*_validate(points, normals, mu, num_edges, torque_scale))
     return 0.0 if w is None else wrench_hull_epsilon(w)

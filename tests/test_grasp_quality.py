@@ -378,3 +378,19 @@ def test_grasp_quality_system_rejects_bad_configuration():
         GraspQuality(plant, obj, fingers, GraspQualityParams(rate_hz=0.0))
     with pytest.raises(ValueError, match="also listed"):
         GraspQuality(plant, obj, fingers + [obj])
+
+
+def test_too_many_primitive_wrenches_are_refused_quickly():
+    """20 contacts x 1700 cone edges = 34000 wrenches: beyond the exact method, where the Qhull
+    fallback ran for minutes -- a clear ValueError instead."""
+    import time
+
+    from drake_prosthesis.grasp_quality import ferrari_canny_l1
+
+    rng = np.random.default_rng(0)
+    p = rng.normal(size=(20, 3))
+    p /= np.linalg.norm(p, axis=1, keepdims=True)
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match="32768"):
+        ferrari_canny_l1(0.05 * p, -p, 0.5, num_edges=1700)
+    assert time.perf_counter() - t0 < 5.0
