@@ -98,7 +98,11 @@ def test_episode_seeds_do_not_depend_on_study_size():
 @pytest.mark.parametrize("text, message", [
     ("subjectz: {count: 2}", "subjectz: unknown key"),
     ("subjects: {count: two}", "subjects.count: expected an integer"),
-    ("subjects: {count: 0}", "subjects.count: must be >= 1"),
+    ("subjects: {count: 0}", "subjects.count: must be in [1, 1000]"),
+    ("subjects: {count: 100000000}", "subjects.count: must be in [1, 1000]"),
+    ("name: ..", "name: must be 1-100 letters"),
+    ("name: ../elsewhere", "name: must be 1-100 letters"),
+    ("episode_function: 'os:getcwd'", "is not a function of drake_prosthesis"),
     ("objects: [tomato_soup_can, unobtainium]", "objects[1]: unknown object 'unobtainium'"),
     ("objects: apple", "objects: expected a list"),
     ("schemes: [csc, xyz]", "schemes[1]: must be one of"),
@@ -108,8 +112,8 @@ def test_episode_seeds_do_not_depend_on_study_size():
     ("practice: {object: apple}\nobjects: [apple]", "practice.object: 'apple' is one of the study's objects"),
     ("subjects: {distribution: {height_m: [1.7, 0.1]}}", "subjects.distribution.height_m: unknown subject parameter"),
     ("subjects: {distribution: {reaction_time_s: [0.3]}}", "subjects.distribution.reaction_time_s: expected [median"),
-    ("episode_timeout_s: -1", "episode_timeout_s: must be a positive"),
-    ("max_attempts: 0", "max_attempts: must be >= 1"),
+    ("episode_timeout_s: -1", "episode_timeout_s: must be in [1, 120]"),
+    ("max_attempts: 0", "max_attempts: must be in [1, 10]"),
     ("episode_function: nocolon", "episode_function: expected 'module:function'"),
     ("[1, 2]", "study: expected a mapping"),
     ("name: [unclosed", "not valid YAML"),
@@ -352,3 +356,27 @@ def test_real_episodes_study_end_to_end(tmp_path):
     from drake_prosthesis.study.report import write_report
 
     assert "SAC simulated" in write_report(tmp_path).read_text()
+
+
+def test_out_of_range_episode_option_is_refused_at_plan_time_and_writes_nothing(tmp_path):
+    """distance_threshold_m: 5 m is outside the episodes' range: refused for every planned episode
+    before anything runs, study.json is not written, and the corrected spec runs in that folder."""
+    from drake_prosthesis.study.runner import run_study
+    from drake_prosthesis.study.spec import load_study_spec
+
+    base = "name: t\nsubjects: {count: 1}\nobjects: [tomato_soup_can]\napproaches: [side]\nschemes: [sac]\n"
+    bad = load_study_spec(data=base + "episode_options: {distance_threshold_m: 5.0}\n")
+    with pytest.raises(UserError, match="distance_threshold_m"):
+        run_study(bad, tmp_path / "r", progress=False, workers=0)
+    assert not (tmp_path / "r" / "study.json").exists()
+    good = load_study_spec(data=base + f"episode_function: {FAKE}\n")
+    assert run_study(good, tmp_path / "r", progress=False, workers=0).ran >= 1  # (practice too)
+
+
+def test_external_episode_function_needs_the_flag():
+    from drake_prosthesis.study.spec import load_study_spec
+
+    with pytest.raises(UserError, match="allow-episode-function"):
+        load_study_spec(data="episode_function: 'os:getcwd'")
+    assert load_study_spec(data="episode_function: 'os:getcwd'",
+                           allow_external_episode_function=True).episode_function == "os:getcwd"

@@ -62,5 +62,16 @@ def run_study_episode(spec: dict) -> dict:
     return out
 
 
+def validate_study_episode(spec: dict) -> None:
+    """Check one planned study episode as the episode itself would (option keys and ranges),
+    before anything runs; raises UserError naming the episode and the key."""
+    from drake_prosthesis.episode import EpisodeSpec
+
+    try:
+        EpisodeSpec(**to_episode_spec(spec)).to_scenario()
+    except UserError as err:
+        raise UserError(f"episode {spec.get('episode_id', '?')}: {err}") from None
+
+
 # The runner checks every planned episode with this before starting workers (fail fast).
-run_study_episode.validate_episode_spec = to_episode_spec
+run_study_episode.validate_episode_spec = validate_study_episode

@@ -49,10 +49,14 @@ def run_study(spec: StudySpec, out: str | Path, episode_fn: EpisodeRef | None = 
         Run at most this many of the remaining episodes (then stop; resume later).
     """
     episode_fn = episode_fn if episode_fn is not None else spec.episode_function
+    plan = plan_episodes(spec)
+    check = getattr(resolve_episode_function(episode_fn), "validate_episode_spec", None)
+    if check is not None:  # every planned episode, before anything is written or started
+        for e in plan:
+            check(e)
     store = ResultStore(out)
     spec_dict = study_spec_to_dict(spec)
     store.write_spec(spec_dict)
-    plan = plan_episodes(spec)
     done = store.read()
     by_id = {e["episode_id"]: e for e in plan}
     for eid in done.finished:
@@ -63,10 +67,6 @@ def run_study(spec: StudySpec, out: str | Path, episode_fn: EpisodeRef | None = 
     skipped = len(plan) - len(todo)
     if limit is not None:
         todo = todo[: max(0, int(limit))]
-    check = getattr(resolve_episode_function(episode_fn), "validate_episode_spec", None)
-    if check is not None:  # the episode function's own check of its input, before any worker starts
-        for e in todo:
-            check(e)
     own = executor is None
     if own and todo:
         executor = make_executor(workers=workers, ray_address=ray_address)

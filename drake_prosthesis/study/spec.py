@@ -19,6 +19,7 @@ import hashlib
 import itertools
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
@@ -117,15 +118,26 @@ def _expand_objects(names: list[str]) -> list[str]:
     return list(names)
 
 
-def validate_study_spec(s: StudySpec) -> StudySpec:
-    """Check values the YAML types cannot; raises :class:`UserError` naming the key."""
+MAX_SUBJECTS = 1000
+MAX_PLANNED_EPISODES = 100_000
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,99}$")
+
+
+def validate_study_spec(s: StudySpec, allow_external_episode_function: bool = False) -> StudySpec:
+    """Check values the YAML types cannot; raises :class:`UserError` naming the key.
+
+    ``episode_function`` must name a function of this package unless
+    ``allow_external_episode_function`` (the CLI's ``--allow-episode-function``): a study file
+    should not be able to run arbitrary code by naming it.
+    """
     from drake_prosthesis.grasp_db.objects_db import default_object_database
 
     db = default_object_database()
-    if not s.name or any(c in s.name for c in "/\\\n"):
-        raise UserError(f"name: must be a non-empty name without slashes, got {s.name!r}")
-    if s.subjects.count < 1:
-        raise UserError(f"subjects.count: must be >= 1, got {s.subjects.count}")
+    if not _NAME.match(s.name or ""):
+        raise UserError(f"name: must be 1-100 letters, digits, '_', '.' or '-', starting with a letter or "
+                        f"digit (it names the results folder), got {s.name!r}")
+    if not 1 <= s.subjects.count <= MAX_SUBJECTS:
+        raise UserError(f"subjects.count: must be in [1, {MAX_SUBJECTS}], got {s.subjects.count}")
     known = _subject_distribution_fields()
     for key, value in s.subjects.distribution.items():
         if key not in known:
@@ -170,25 +182,33 @@ def validate_study_spec(s: StudySpec) -> StudySpec:
         if s.practice.approach not in APPROACHES or not db[s.practice.object].allows(s.practice.approach):
             raise UserError(f"practice.approach: {s.practice.approach!r} is not allowed for "
                             f"{s.practice.object!r} (allowed: {list(db[s.practice.object].approaches)})")
-    if s.max_attempts < 1:
-        raise UserError(f"max_attempts: must be >= 1, got {s.max_attempts}")
+    if not 1 <= s.max_attempts <= 10:
+        raise UserError(f"max_attempts: must be in [1, 10], got {s.max_attempts}")
     if s.contact_mode not in CONTACT_MODES:
         raise UserError(f"contact_mode: must be one of {CONTACT_MODES}, got {s.contact_mode!r}")
     if s.time_step is not None and not (math.isfinite(s.time_step) and 0 < s.time_step <= 0.01):
         raise UserError(f"time_step: must be in (0, 0.01] s, got {s.time_step}")
-    if not (math.isfinite(s.episode_timeout_s) and s.episode_timeout_s > 0):
-        raise UserError(f"episode_timeout_s: must be a positive number of seconds, got {s.episode_timeout_s}")
+    if not (math.isfinite(s.episode_timeout_s) and 1.0 <= s.episode_timeout_s <= 120.0):
+        raise UserError(f"episode_timeout_s: must be in [1, 120] s of simulated time, got {s.episode_timeout_s}")
     if not 0 <= s.recognizer_accuracy <= 1:
         raise UserError(f"recognizer_accuracy: must be in [0, 1], got {s.recognizer_accuracy}")
     if ":" not in s.episode_function:
         raise UserError(f"episode_function: expected 'module:function', got {s.episode_function!r}")
+    if not allow_external_episode_function and not s.episode_function.startswith("drake_prosthesis."):
+        raise UserError(f"episode_function: {s.episode_function!r} is not a function of drake_prosthesis; "
+                        "pass --allow-episode-function to run code from elsewhere")
+    n = s.subjects.count * len(s.objects) * len(s.approaches) * len(s.schemes)
+    if n > MAX_PLANNED_EPISODES:
+        raise UserError(f"subjects.count: {s.subjects.count} subjects plan up to {n} episodes, more than "
+                        f"{MAX_PLANNED_EPISODES}")
     for key, value in s.episode_options.items():
         if not math.isfinite(value):
             raise UserError(f"episode_options.{key}: must be a finite number, got {value}")
     return s
 
 
-def load_study_spec(path: "str | Path | None" = None, data: Optional[str] = None) -> StudySpec:
+def load_study_spec(path: "str | Path | None" = None, data: Optional[str] = None,
+                    allow_external_episode_function: bool = False) -> StudySpec:
     """Load and validate a study file (or YAML text); every error is a one-line UserError."""
     import yaml
     from pydrake.common.yaml import yaml_load_typed
@@ -201,13 +221,13 @@ def load_study_spec(path: "str | Path | None" = None, data: Optional[str] = None
         data = path.read_text()
         where = f"{path}: "
     if data is None:
-        return validate_study_spec(StudySpec())
+        return validate_study_spec(StudySpec(), allow_external_episode_function)
     try:
         tree = yaml.safe_load(data)
     except yaml.YAMLError as err:
         raise UserError(f"{where}not valid YAML: {' '.join(str(err).split())}") from None
     if tree is None:
-        return validate_study_spec(StudySpec())
+        return validate_study_spec(StudySpec(), allow_external_episode_function)
     try:
         check_against_schema(tree, StudySpec, root="study")
         spec = yaml_load_typed(schema=StudySpec, data=data)
@@ -216,7 +236,7 @@ def load_study_spec(path: "str | Path | None" = None, data: Optional[str] = None
     except Exception as err:  # the loader's own type errors
         raise UserError(f"{where}invalid study: {' '.join(str(err).split())}") from None
     try:
-        return validate_study_spec(spec)
+        return validate_study_spec(spec, allow_external_episode_function)
     except UserError as err:
         raise UserError(f"{where}{err}") from None
 
@@ -229,7 +249,7 @@ def study_spec_from_dict(d: dict) -> StudySpec:
     """Inverse of :func:`study_spec_to_dict` (validated)."""
     import yaml
 
-    return load_study_spec(data=yaml.safe_dump(d))
+    return load_study_spec(data=yaml.safe_dump(d), allow_external_episode_function=True)
 
 
 def default_study_path() -> Path:

@@ -34,6 +34,8 @@ def register_study(subparsers) -> argparse.ArgumentParser:
     r.add_argument("--limit", type=int, default=None, help="run at most this many episodes, then stop")
     r.add_argument("--no-report", action="store_true", help="do not write the report at the end")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--allow-episode-function", action="store_true",
+                   help="accept an episode_function outside drake_prosthesis (runs its code)")
     r.set_defaults(func=cmd_run)
 
     rep = sub.add_parser("report", help="write report.md, figures and summary.json of a results folder")
@@ -43,6 +45,8 @@ def register_study(subparsers) -> argparse.ArgumentParser:
 
     pl = sub.add_parser("plan", help="list the episodes a study file would run")
     pl.add_argument("spec", help="study YAML")
+    pl.add_argument("--allow-episode-function", action="store_true",
+                    help="accept an episode_function outside drake_prosthesis (runs its code)")
     pl.set_defaults(func=cmd_plan)
     return p
 
@@ -52,7 +56,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from drake_prosthesis.study.runner import run_study
     from drake_prosthesis.study.spec import load_study_spec
 
-    spec = load_study_spec(args.spec)
+    spec = load_study_spec(args.spec, allow_external_episode_function=args.allow_episode_function)
     if args.workers is not None and args.workers < 0:
         raise UserError(f"--workers: must be >= 0, got {args.workers}")
     out = Path(args.out) if args.out else Path("out") / "study" / spec.name
@@ -94,8 +98,14 @@ def cmd_report(args: argparse.Namespace) -> int:
 def cmd_plan(args: argparse.Namespace) -> int:
     from drake_prosthesis.study.spec import load_study_spec, plan_episodes
 
-    spec = load_study_spec(args.spec)
+    spec = load_study_spec(args.spec, allow_external_episode_function=args.allow_episode_function)
     plan = plan_episodes(spec)
+    from drake_prosthesis.study.executors import resolve_episode_function
+
+    check = getattr(resolve_episode_function(spec.episode_function), "validate_episode_spec", None)
+    if check is not None:
+        for e in plan:
+            check(e)
     for e in plan:
         print(f"{e['episode_id']}\tsubject {e['subject']}\tblock {e['block']}\ttrial {e['trial']}\tseed {e['seed']}")
     print(f"{len(plan)} episodes ({sum(e['practice'] for e in plan)} practice)")
