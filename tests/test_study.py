@@ -380,3 +380,34 @@ def test_external_episode_function_needs_the_flag():
         load_study_spec(data="episode_function: 'os:getcwd'")
     assert load_study_spec(data="episode_function: 'os:getcwd'",
                            allow_external_episode_function=True).episode_function == "os:getcwd"
+
+
+@pytest.mark.parametrize("workers", [0, 2])
+def test_study_survives_hung_dying_and_exiting_episodes_and_resumes(tmp_path, monkeypatch, workers):
+    """One episode hangs, one raises SystemExit, one ends its process, one is SIGKILLed: each
+    becomes an error record (the hang after the wall-clock timeout), the other episodes finish,
+    and a resume without the faults completes the same table as a clean run."""
+    from drake_prosthesis.study.executors import make_executor
+    from drake_prosthesis.study.runner import run_study
+
+    spec = tiny_spec()
+    ids = [e["episode_id"] for e in plan_episodes(spec)]
+    faults = {ids[1]: "hang", ids[3]: "exit"} if workers == 0 else \
+        {ids[1]: "hang", ids[3]: "exit", ids[5]: "die", ids[7]: "kill"}
+    monkeypatch.setenv("DRAKE_PROSTHESIS_FAKE_EPISODE_FAULTS", ",".join(f"{k}={v}" for k, v in faults.items()))
+    t0 = time.perf_counter()
+    ex = make_executor(workers=workers, timeout_s=3.0)
+    run = run_study(spec, tmp_path / "s", executor=ex, progress=False)
+    ex.close()
+    assert time.perf_counter() - t0 < 60
+    assert run.errors == len(faults) and run.ran == len(ids)
+    recs = {json.loads(l)["episode_id"]: json.loads(l) for l in (tmp_path / "s" / "episodes.jsonl").read_text().splitlines()}
+    assert "timed out" in recs[ids[1]]["error"] and "SystemExit" in recs[ids[3]]["error"]
+    if workers:
+        assert "worker process died" in recs[ids[5]]["error"] and "signal 9" in recs[ids[7]]["error"]
+    monkeypatch.delenv("DRAKE_PROSTHESIS_FAKE_EPISODE_FAULTS")
+    again = run_study(spec, tmp_path / "s", executor=make_executor(workers=workers), progress=False)
+    assert again.ran == len(faults) and again.errors == 0
+    clean = run_study(spec, tmp_path / "c", workers=0, progress=False)
+    assert clean.errors == 0
+    assert results_table(tmp_path / "s") == results_table(tmp_path / "c")

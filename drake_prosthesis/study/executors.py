@@ -20,7 +20,6 @@ import multiprocessing
 import os
 import time
 import traceback
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Callable, Iterable, Iterator, Union
 
 from drake_prosthesis.errors import UserError
@@ -70,29 +69,110 @@ def run_one(episode_fn: EpisodeRef, spec: dict) -> dict:
         if not isinstance(metrics, dict):
             raise TypeError(f"episode function returned {type(metrics).__name__}, not a dict")
         error = None
-    except Exception as err:  # one bad episode must not end the study
+    except KeyboardInterrupt:
+        raise
+    except BaseException as err:  # one bad episode (an exception, even SystemExit) must not end the study
         metrics = None
         tb = traceback.format_exception_only(type(err), err)[-1].strip()
         error = tb
     return make_record(spec, metrics, error, time.perf_counter() - t0)
 
 
+DEFAULT_EPISODE_WALL_TIMEOUT_S = 600.0
+"""Wall-clock seconds after which a running episode is stopped and recorded as timed out (a
+closed-loop episode takes 5-30 s here; ``attempt_timeout_s`` bounds only simulated time)."""
+
+
+def _worker_main(conn) -> None:
+    """A local worker process: run (episode_fn, spec) messages until told to stop."""
+    while True:
+        try:
+            msg = conn.recv()
+        except (EOFError, OSError):
+            return
+        if msg is None:
+            return
+        episode_fn, spec = msg
+        conn.send(run_one(episode_fn, spec))
+
+
+class _Worker:
+    """One worker process of :class:`LocalExecutor` and the episode it runs."""
+
+    def __init__(self, ctx):
+        self.conn, child = ctx.Pipe()
+        self.proc = ctx.Process(target=_worker_main, args=(child,), daemon=True)
+        self.proc.start()
+        child.close()
+        self.spec, self.t0, self.done = None, 0.0, 0
+
+    def send(self, episode_fn, spec) -> None:
+        self.spec, self.t0 = spec, time.perf_counter()
+        self.conn.send((episode_fn, spec))
+
+    def stop(self, kill: bool = False) -> None:
+        if self.proc.is_alive() and not kill:
+            try:
+                self.conn.send(None)
+            except (OSError, BrokenPipeError):
+                pass
+            self.proc.join(timeout=5.0)
+        if self.proc.is_alive():
+            self.proc.kill()
+            self.proc.join(timeout=5.0)
+        self.conn.close()
+
+
+class _EpisodeTimeout(Exception):
+    pass
+
+
 class InlineExecutor:
-    """Runs episodes one after the other in this process (debugging, tiny studies)."""
+    """Runs episodes one after the other in this process (debugging, tiny studies).
+
+    ``timeout_s`` bounds each episode's wall-clock time with a SIGALRM timer when this is the
+    main thread (an episode past it is recorded as timed out); elsewhere it is not enforced.
+    """
 
     name = "inline"
     workers = 1
 
+    def __init__(self, timeout_s: float | None = DEFAULT_EPISODE_WALL_TIMEOUT_S):
+        self.timeout_s = timeout_s
+
     def map_unordered(self, episode_fn: EpisodeRef, specs: Iterable[dict]) -> Iterator[dict]:
+        import signal
+        import threading
+
+        use_alarm = (self.timeout_s is not None and hasattr(signal, "setitimer")
+                     and threading.current_thread() is threading.main_thread())
         for spec in specs:
-            yield run_one(episode_fn, spec)
+            if not use_alarm:
+                yield run_one(episode_fn, spec)
+                continue
+
+            def on_alarm(signum, frame):
+                raise _EpisodeTimeout()
+
+            old = signal.signal(signal.SIGALRM, on_alarm)
+            signal.setitimer(signal.ITIMER_REAL, self.timeout_s)
+            t0 = time.perf_counter()
+            try:
+                record = run_one(episode_fn, spec)
+            finally:
+                signal.setitimer(signal.ITIMER_REAL, 0)
+                signal.signal(signal.SIGALRM, old)
+            if record["error"] and "_EpisodeTimeout" in record["error"]:
+                record = make_record(spec, None, f"timed out after {self.timeout_s:g} s of wall-clock time",
+                                     time.perf_counter() - t0)
+            yield record
 
     def close(self) -> None:
         pass
 
 
 class LocalExecutor:
-    """A pool of local worker processes.
+    """A pool of local worker processes, each episode bounded in wall-clock time.
 
     Parameters
     ----------
@@ -103,49 +183,88 @@ class LocalExecutor:
         Drake and thread pools loaded are not safe.
     fresh_process : bool
         Run every episode in a new process (see the module docstring).
+    timeout_s : float or None
+        Wall-clock limit of one episode, s (default ``DEFAULT_EPISODE_WALL_TIMEOUT_S``; None: no
+        limit). An episode past it has its worker killed and is recorded as an error ("timed
+        out"); a worker that dies (a crash, SIGKILL, ``os._exit``) gives an error record for its
+        episode. Either way a new worker takes its place and the study goes on.
     """
 
     name = "local"
 
     def __init__(self, workers: int | None = None, start_method: str = "spawn",
-                 fresh_process: bool = False):
+                 fresh_process: bool = False, timeout_s: float | None = DEFAULT_EPISODE_WALL_TIMEOUT_S):
         if start_method not in ("spawn", "forkserver"):
             raise UserError(f"start_method: must be 'spawn' or 'forkserver', got {start_method!r}")
         self.workers = int(workers or os.cpu_count() or 1)
         if self.workers < 1:
             raise UserError(f"--workers: must be >= 1, got {workers}")
+        if timeout_s is not None and not (math.isfinite(timeout_s) and timeout_s > 0):
+            raise UserError(f"episode wall-clock timeout: must be > 0 s, got {timeout_s}")
         self.start_method = start_method
         self.fresh_process = bool(fresh_process)
-        self._pool: ProcessPoolExecutor | None = None
+        self.timeout_s = timeout_s
+        self._pool: list[_Worker] = []
 
     def map_unordered(self, episode_fn: EpisodeRef, specs: Iterable[dict]) -> Iterator[dict]:
-        specs = list(specs)
-        if not specs:
+        from collections import deque
+        from multiprocessing.connection import wait as wait_ready
+
+        queue = deque(specs)
+        if not queue:
             return
         ctx = multiprocessing.get_context(self.start_method)
-        self._pool = ProcessPoolExecutor(max_workers=min(self.workers, len(specs)), mp_context=ctx,
-                                         max_tasks_per_child=1 if self.fresh_process else None)
-        # Keep at most 2 per worker in flight so an interrupt loses little queued work.
-        pending, it = set(), iter(specs)
+        self._pool = [_Worker(ctx) for _ in range(min(self.workers, len(queue)))]
         try:
-            for spec in it:
-                pending.add(self._pool.submit(run_one, episode_fn, spec))
-                if len(pending) >= 2 * self.workers:
-                    break
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    yield fut.result()
-                    nxt = next(it, None)
-                    if nxt is not None:
-                        pending.add(self._pool.submit(run_one, episode_fn, nxt))
+            while True:
+                for k, w in enumerate(self._pool):
+                    if w.spec is None and queue:
+                        if self.fresh_process and w.done:
+                            w.stop()
+                            w = self._pool[k] = _Worker(ctx)
+                        w.send(episode_fn, queue.popleft())
+                busy = [w for w in self._pool if w.spec is not None]
+                if not busy:
+                    return
+                timeout = None
+                if self.timeout_s is not None:
+                    now = time.perf_counter()
+                    timeout = max(0.0, min(w.t0 + self.timeout_s - now for w in busy))
+                wait_ready([w.conn for w in busy] + [w.proc.sentinel for w in busy], timeout=timeout)
+                for k, w in enumerate(self._pool):
+                    if w.spec is None:
+                        continue
+                    record = None
+                    if w.conn.poll():
+                        try:
+                            record = w.conn.recv()
+                        except (EOFError, OSError):
+                            record = None
+                    if record is not None:
+                        w.spec, w.done = None, w.done + 1
+                        yield record
+                        continue
+                    elapsed = time.perf_counter() - w.t0
+                    if not w.proc.is_alive():
+                        code = w.proc.exitcode
+                        how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+                        error = f"worker process died ({how}) while running the episode"
+                    elif self.timeout_s is not None and elapsed >= self.timeout_s:
+                        error = f"timed out after {self.timeout_s:g} s of wall-clock time"
+                    else:
+                        continue
+                    spec, w.spec = w.spec, None
+                    w.stop(kill=True)
+                    if queue:  # a new worker takes its place
+                        self._pool[k] = _Worker(ctx)
+                    yield make_record(spec, None, error, elapsed)
         finally:
             self.close()
 
     def close(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+        for w in self._pool:
+            w.stop()
+        self._pool = []
 
 
 class RayExecutor:
@@ -161,18 +280,22 @@ class RayExecutor:
         CPUs of the local instance (ignored with ``address``); default every core.
     fresh_process : bool
         A new worker process per episode (Ray ``max_calls=1``; see the module docstring).
+    timeout_s : float or None
+        Wall-clock limit of one episode, s; an episode past it is cancelled and recorded as timed
+        out, a task whose worker died as failed.
     """
 
     name = "ray"
 
     def __init__(self, address: str | None = None, workers: int | None = None,
-                 fresh_process: bool = False):
+                 fresh_process: bool = False, timeout_s: float | None = DEFAULT_EPISODE_WALL_TIMEOUT_S):
         try:
             import ray
         except ImportError:
             raise UserError("--ray-address needs Ray: pip install 'drake_prosthesis[ray]'") from None
         self._ray = ray
         self._started = False
+        self.timeout_s = timeout_s
         if not ray.is_initialized():
             kwargs = dict(include_dashboard=False, log_to_driver=False)
             if address:
@@ -185,21 +308,43 @@ class RayExecutor:
 
     def map_unordered(self, episode_fn: EpisodeRef, specs: Iterable[dict]) -> Iterator[dict]:
         ray = self._ray
-        specs = list(specs)
         fn_ref = ray.put(episode_fn)
-        it = iter(specs)
-        pending = []
+        it = iter(list(specs))
+        pending: dict = {}  # ref -> (spec, start time)
+
+        def submit(spec):
+            pending[self._remote.remote(fn_ref, spec)] = (spec, time.perf_counter())
+
         for spec in it:
-            pending.append(self._remote.remote(fn_ref, spec))
+            submit(spec)
             if len(pending) >= 2 * self.workers:
                 break
         while pending:
-            done, pending = ray.wait(pending, num_returns=1)
+            timeout = None
+            if self.timeout_s is not None:
+                timeout = max(0.0, min(t0 + self.timeout_s for _, t0 in pending.values()) - time.perf_counter())
+            done, _ = ray.wait(list(pending), num_returns=1, timeout=timeout)
+            finished = []
             for ref in done:
-                yield ray.get(ref)
+                spec, t0 = pending.pop(ref)
+                try:
+                    finished.append(ray.get(ref))
+                except Exception as err:  # the worker died under the task
+                    finished.append(make_record(spec, None, f"worker failed: {type(err).__name__}",
+                                                time.perf_counter() - t0))
+            if self.timeout_s is not None:
+                now = time.perf_counter()
+                for ref, (spec, t0) in list(pending.items()):
+                    if now - t0 >= self.timeout_s:
+                        ray.cancel(ref, force=True)
+                        pending.pop(ref)
+                        finished.append(make_record(spec, None, f"timed out after {self.timeout_s:g} s of "
+                                                                 "wall-clock time", now - t0))
+            for record in finished:
+                yield record
                 nxt = next(it, None)
                 if nxt is not None:
-                    pending.append(self._remote.remote(fn_ref, nxt))
+                    submit(nxt)
 
     def close(self) -> None:
         if self._started:
@@ -208,13 +353,14 @@ class RayExecutor:
 
 
 def make_executor(workers: int | None = None, ray_address: str | None = None,
-                  use_ray: bool = False, fresh_process: bool = False):
+                  use_ray: bool = False, fresh_process: bool = False,
+                  timeout_s: float | None = DEFAULT_EPISODE_WALL_TIMEOUT_S):
     """The executor the command line asks for: Ray if an address (or ``use_ray``), else local.
 
     ``workers=0`` runs inline in this process .
     """
     if ray_address or use_ray:
-        return RayExecutor(address=ray_address, workers=workers, fresh_process=fresh_process)
+        return RayExecutor(address=ray_address, workers=workers, fresh_process=fresh_process, timeout_s=timeout_s)
     if workers == 0:
-        return InlineExecutor()
-    return LocalExecutor(workers=workers, fresh_process=fresh_process)
+        return InlineExecutor(timeout_s=timeout_s)
+    return LocalExecutor(workers=workers, fresh_process=fresh_process, timeout_s=timeout_s)

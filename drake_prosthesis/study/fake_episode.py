@@ -7,7 +7,10 @@ tests, for dry runs of a study file (``episode_function:
 drake_prosthesis.study.fake_episode:fake_episode``) and for measuring executor overhead.
 
 The environment variable ``DRAKE_PROSTHESIS_FAKE_EPISODE_S`` makes each call sleep that many
-seconds of wall time (tests use it to interrupt a study in the middle).
+seconds of wall time (tests use it to interrupt a study in the middle), and
+``DRAKE_PROSTHESIS_FAKE_EPISODE_FAULTS`` (``episode_id=fault,...``) makes chosen episodes
+misbehave as a broken episode could: ``hang`` (sleeps for an hour), ``exit`` (raises
+SystemExit), ``die`` (the process ends at once, ``os._exit``), ``kill`` (SIGKILL to itself).
 """
 
 from __future__ import annotations
@@ -21,8 +24,25 @@ import numpy as np
 _SCHEME = {"csc": (9.0, 9, 20.0), "sac": (7.5, 2, 30.0), "sap": (8.0, 4, 25.0)}
 
 
+def _misbehave(episode_id: str) -> None:
+    faults = dict(item.split("=", 1) for item in
+                  os.environ.get("DRAKE_PROSTHESIS_FAKE_EPISODE_FAULTS", "").split(",") if "=" in item)
+    fault = faults.get(episode_id)
+    if fault == "hang":
+        time.sleep(3600.0)
+    elif fault == "exit":
+        raise SystemExit(3)
+    elif fault == "die":
+        os._exit(7)
+    elif fault == "kill":
+        import signal
+
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
 def fake_episode(spec: dict) -> dict:
     """Metrics of a fake episode, a pure function of ``spec`` (seeded by ``spec['seed']``)."""
+    _misbehave(str(spec.get("episode_id")))
     sleep = float(os.environ.get("DRAKE_PROSTHESIS_FAKE_EPISODE_S", "0") or 0)
     if sleep > 0:
         time.sleep(sleep)

@@ -36,6 +36,9 @@ def register_study(subparsers) -> argparse.ArgumentParser:
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--allow-episode-function", action="store_true",
                    help="accept an episode_function outside drake_prosthesis (runs its code)")
+    r.add_argument("--episode-wall-timeout", type=float, default=600.0, metavar="S",
+                   help="wall-clock seconds after which an episode is stopped and recorded as "
+                        "timed out (default 600; 0: no limit)")
     r.set_defaults(func=cmd_run)
 
     rep = sub.add_parser("report", help="write report.md, figures and summary.json of a results folder")
@@ -59,14 +62,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     spec = load_study_spec(args.spec, allow_external_episode_function=args.allow_episode_function)
     if args.workers is not None and args.workers < 0:
         raise UserError(f"--workers: must be >= 0, got {args.workers}")
+    if not (args.episode_wall_timeout >= 0 and args.episode_wall_timeout < float("inf")):
+        raise UserError(f"--episode-wall-timeout: must be a number of seconds >= 0, got {args.episode_wall_timeout}")
     out = Path(args.out) if args.out else Path("out") / "study" / spec.name
     t0 = time.perf_counter()
-    executor = None
-    if args.ray_address or args.ray or args.workers != 0:  # workers 0: run_study runs inline
-        from drake_prosthesis.study.executors import make_executor
+    from drake_prosthesis.study.executors import make_executor
 
-        executor = make_executor(workers=args.workers, ray_address=args.ray_address,
-                                 use_ray=args.ray, fresh_process=args.fresh_process)
+    executor = make_executor(workers=args.workers, ray_address=args.ray_address,  # workers 0: inline
+                             use_ray=args.ray, fresh_process=args.fresh_process,
+                             timeout_s=args.episode_wall_timeout or None)
     try:
         run = run_study(spec, out, executor=executor, workers=args.workers, progress=not args.quiet,
                         limit=args.limit)
