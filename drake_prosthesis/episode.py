@@ -46,8 +46,8 @@ from drake_prosthesis.systems.semi_autonomous import (APPROACH_NAMES, SacMessage
                                                       SemiAutonomousController, SemiAutonomousParams)
 from drake_prosthesis.systems.sequential_control import SequentialControlParams, SequentialController
 from drake_prosthesis.systems.trajectory_source import SynergyTrajectorySource
-from drake_prosthesis.systems.virtual_user import (SubjectDistribution, SubjectParams, VirtualUser,
-                                                   VirtualUserTask)
+from drake_prosthesis.systems.virtual_user import (SubjectParams, VirtualUser, VirtualUserTask,
+                                                   subject_distribution)
 
 LIFT_DETECT_M = 0.02
 """The object counts as lifted (end of the grasp time) once it is this far above its rest."""
@@ -123,23 +123,6 @@ def subject_for(ep: EpisodeConfig) -> SubjectParams:
         ep.subject_seed, ep.subject_index + 1)[ep.subject_index]
 
 
-def subject_distribution(overrides: dict) -> SubjectDistribution:
-    """The default population with ``overrides`` (name -> [median, sigma]); errors name the key."""
-    from drake_prosthesis.errors import UserError
-
-    known = {f.name for f in dataclasses.fields(SubjectDistribution)}
-    clean = {}
-    for key, value in (overrides or {}).items():
-        if key not in known:
-            raise UserError(f"subject_distribution.{key}: unknown subject parameter; known: {', '.join(sorted(known))}")
-        try:
-            med, sig = (float(v) for v in value)
-        except (TypeError, ValueError):
-            raise UserError(f"subject_distribution.{key}: expected [median, sigma], got {value!r}") from None
-        if not (med > 0 and sig >= 0):
-            raise UserError(f"subject_distribution.{key}: expected median > 0 and sigma >= 0, got {value!r}")
-        clean[key] = (med, sig)
-    return SubjectDistribution(**clean)
 
 
 def prosthesis_grasp_database(grasp_db, top_wrist_gain: float, side_wrist_gain: float):

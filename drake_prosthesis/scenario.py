@@ -275,7 +275,7 @@ def validate_scenario(s: Scenario) -> Scenario:
     if s.episode is not None:
         _validate_episode(s.episode)
         if s.episode.subject_distribution:
-            from drake_prosthesis.episode import subject_distribution
+            from drake_prosthesis.systems.virtual_user import subject_distribution
 
             try:
                 subject_distribution(s.episode.subject_distribution)

@@ -7,6 +7,7 @@ names) so sensors and the virtual user can be exercised without the full hand mo
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -585,3 +586,22 @@ class VirtualUser(LeafSystem):
         kw = dict(mvc_rms_v=self.subject.mvc_rms_v, seed=self.subject.seed)
         kw.update(overrides)
         return EmgSourceParams(**kw)
+
+
+def subject_distribution(overrides: dict) -> SubjectDistribution:
+    """The default population with ``overrides`` (name -> [median, sigma]); errors name the key."""
+    from drake_prosthesis.errors import UserError
+
+    known = {f.name for f in dataclasses.fields(SubjectDistribution)}
+    clean = {}
+    for key, value in (overrides or {}).items():
+        if key not in known:
+            raise UserError(f"subject_distribution.{key}: unknown subject parameter; known: {', '.join(sorted(known))}")
+        try:
+            med, sig = (float(v) for v in value)
+        except (TypeError, ValueError):
+            raise UserError(f"subject_distribution.{key}: expected [median, sigma], got {value!r}") from None
+        if not (med > 0 and sig >= 0):
+            raise UserError(f"subject_distribution.{key}: expected median > 0 and sigma >= 0, got {value!r}")
+        clean[key] = (med, sig)
+    return SubjectDistribution(**clean)
