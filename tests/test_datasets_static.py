@@ -102,3 +102,57 @@ def test_missing_sidecar(tmp_path, small):
     (tmp_path / "s.json").unlink()
     with pytest.raises(DataFormatError, match="sidecar"):
         load(tmp_path / "s.npz")
+
+
+@pytest.mark.parametrize("sidecar,message", [
+    ("[1, 2, 3]", "must be a JSON object"),
+    ("null", "must be a JSON object"),
+    ('{"format": "drake_prosthesis.demonstrations", "format_version": "2"}', "format_version' must be an integer"),
+])
+def test_malformed_sidecar_is_a_one_line_error(tmp_path, small, sidecar, message):
+    save(small, tmp_path / "s")
+    (tmp_path / "s.json").write_text(sidecar)
+    with pytest.raises(DataFormatError, match=message):
+        load(tmp_path / "s.npz")
+
+
+@pytest.mark.parametrize("changes,message", [
+    ({"joint_names": 16}, "'joint_names' must be a list of names"),
+    ({"units": ["rad"]}, "'units' must map array names"),
+])
+def test_sidecar_fields_of_the_wrong_type_name_the_field(tmp_path, small, changes, message):
+    with pytest.raises(DataFormatError, match=message):
+        load(_rewrite_sidecar(tmp_path, small, **changes))
+
+
+def test_a_file_without_postures_and_fractional_subject_ids_are_refused(tmp_path, small):
+    import dataclasses
+
+    empty = dataclasses.replace(small, postures=small.postures[:0], grasp_type=small.grasp_type[:0],
+                                object_name=small.object_name[:0], object_diameter_m=small.object_diameter_m[:0],
+                                hand_length_m=small.hand_length_m[:0], subject=small.subject[:0],
+                                repetition=small.repetition[:0])
+    try:
+        save(empty, tmp_path / "empty")
+    except DataFormatError:
+        pass  # refusing to write it is as good
+    else:
+        with pytest.raises(DataFormatError, match="holds no postures"):
+            load(tmp_path / "empty.npz")
+    save(small, tmp_path / "frac")  # then a user's own file with fractional ids
+    with np.load(tmp_path / "frac.npz") as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["subject"] = arrays["subject"].astype(float) + 0.5
+    np.savez(tmp_path / "frac.npz", **arrays)
+    with pytest.raises(DataFormatError, match="integer subject ids"):
+        load(tmp_path / "frac.npz", verify_hash=False)
+
+
+def test_train_postural_takes_the_folder_data_generate_writes(tmp_path, small, capsys):
+    from drake_prosthesis.cli import main
+
+    save(small, tmp_path / "static")
+    assert main(["train", "postural", "--data", str(tmp_path), "--epochs", "1", "--folds", "2",
+                 "--out", str(tmp_path / "out")]) == 0
+    assert main(["train", "postural", "--data", str(tmp_path / "out"), "--out", str(tmp_path / "o2")]) == 2
+    assert "no 'static' data file" in capsys.readouterr().err

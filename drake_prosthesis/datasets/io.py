@@ -197,6 +197,8 @@ def _check_meta(kind: str, meta: dict, where: str) -> None:
     got = meta.get(names_key)
     if got is None:
         raise DataFormatError(f"{where}: sidecar lacks '{names_key}'")
+    if not isinstance(got, list) or not all(isinstance(n, str) for n in got):
+        raise DataFormatError(f"{where}: '{names_key}' must be a list of names, got {got!r}")
     if list(got) != list(names):
         missing = [n for n in names if n not in got]
         extra = [n for n in got if n not in names]
@@ -204,6 +206,8 @@ def _check_meta(kind: str, meta: dict, where: str) -> None:
             raise DataFormatError(f"{where}: '{names_key}' missing {missing}, unexpected {extra}")
         raise DataFormatError(f"{where}: '{names_key}' are in the wrong order; expected {names}")
     units = meta.get("units", {})
+    if not isinstance(units, dict):
+        raise DataFormatError(f"{where}: 'units' must map array names to units, got {units!r}")
     for k, (_, unit) in _SAMPLE_ARRAYS[kind].items():
         if k in units and units[k] != unit:
             raise DataFormatError(f"{where}: unit of '{k}' is {units[k]!r}, expected {unit!r}")
@@ -224,9 +228,15 @@ def load(path: str | Path, verify_hash: bool = True) -> AnyData:
     if not json_path.exists():
         raise DataFormatError(f"{npz_path}: sidecar {json_path.name} is missing")
     try:
-        meta = json.loads(json_path.read_text())
-    except json.JSONDecodeError as err:
+        meta = json.loads(json_path.read_bytes().decode("utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
         raise DataFormatError(f"{json_path}: not valid JSON ({err})") from None
+    if not isinstance(meta, dict):
+        raise DataFormatError(f"{json_path}: the sidecar must be a JSON object with format, kind, ..., "
+                              f"got {type(meta).__name__}")
+    version = meta.get("format_version", 0)
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise DataFormatError(f"{json_path}: 'format_version' must be an integer, got {version!r}")
     where = str(npz_path)
     if meta.get("format") != FORMAT:
         raise DataFormatError(f"{json_path}: 'format' is {meta.get('format')!r}, "
@@ -251,8 +261,14 @@ def load(path: str | Path, verify_hash: bool = True) -> AnyData:
         raise DataFormatError(f"{where}: not a readable NPZ archive ({err})") from None
     n_items = len(arrays["offsets"]) - 1 if "offsets" in arrays else \
         len(arrays.get("postures", []))
+    if n_items == 0:
+        raise DataFormatError(f"{where}: holds no {'postures' if kind == 'static' else 'trials'}")
     _validate_arrays(kind, arrays, n_items, where)
     if kind == "static":
+        subj = np.asarray(arrays["subject"])
+        if np.issubdtype(subj.dtype, np.floating) and np.any(subj != np.round(subj)):
+            raise DataFormatError(f"{where}: array 'subject' must hold integer subject ids, got "
+                                  f"{subj[subj != np.round(subj)][0]!r}")
         return StaticGraspData(
             postures=arrays["postures"], grasp_type=arrays["grasp_type"].astype(str),
             object_name=arrays["object_name"].astype(str),

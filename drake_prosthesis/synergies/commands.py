@@ -102,7 +102,23 @@ def _load_or_generate(args, kind_cls: str, generator: str, **gen_kwargs):
     ds = _datasets()
     if args.data:
         path = Path(args.data)
-        if not (path.exists() or path.with_suffix(".npz").exists()):
+        if path.is_dir():  # a folder of `data generate all`: the file of the kind needed
+            import json
+
+            kind = {"StaticGraspData": "static", "KinematicGraspData": "kinematic"}.get(kind_cls)
+            found = []
+            for side in sorted(path.glob("*.json")):
+                try:
+                    meta = json.loads(side.read_text())
+                except (OSError, ValueError):
+                    continue
+                if isinstance(meta, dict) and meta.get("kind") == kind and side.with_suffix(".npz").exists():
+                    found.append(side.with_suffix(".npz"))
+            if len(found) != 1:
+                what = "no" if not found else f"{len(found)}"
+                raise UserError(f"--data {path}: {what} '{kind}' data file(s) in this folder; give the file")
+            path = found[0]
+        elif not (path.exists() or path.with_suffix(".npz").exists()):
             raise UserError(f"--data {path}: no such file")
         data = ds.load(path)
         if type(data).__name__ != kind_cls:
