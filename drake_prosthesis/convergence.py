@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drake_prosthesis.scenario import VALIDATED_STEPS_S, Scenario  # noqa: F401  (re-exported)
+from drake_prosthesis.scenario import Scenario
 
 
 @dataclass(frozen=True)

@@ -409,7 +409,7 @@ def _fault_summary(logs: dict) -> dict:
         m = logs["imu"].data()
         dt = float(np.median(np.diff(logs["imu"].sample_times()))) if m.shape[1] > 1 else 0.0
         out["imu_dropout_s"] = round(float(np.count_nonzero(~np.all(np.isfinite(m), axis=0)) * dt), 3)
-    out["any"] = bool(any(v for k, v in out.items() if k != "emg_fault_s") or any(out.get("emg_fault_s", [])))
+    out["any"] = any(out.get("emg_fault_s", [])) or any(v for k, v in out.items() if k != "emg_fault_s")
     return out
 
 

@@ -247,28 +247,11 @@ def validate_scenario(s: Scenario) -> Scenario:
         raise UserError(f"contact_mode: must be one of {CONTACT_MODES}, got {s.contact_mode!r}")
     if s.forearm.approach not in APPROACHES:
         raise UserError(f"forearm.approach: must be one of {APPROACHES}, got {s.forearm.approach!r}")
-    if s.time_step is not None and not (0 < s.time_step <= 0.01):
-        raise UserError(f"time_step: must be in (0, 0.01] s, got {s.time_step}")
     lo, hi = VALIDATED_STEPS_S[s.contact_mode]
     if not lo - 1e-12 <= s.step <= hi + 1e-12:
         warnings.warn(f"time_step: {s.step * 1e3:g} ms is outside {lo * 1e3:g}-{hi * 1e3:g} ms, the range where "
                       f"'{s.contact_mode}' outcomes were shown to converge (docs/physics.md)", stacklevel=2)
-    for name in ("start_delay", "reach_duration", "close_duration", "lift_duration",
-                 "hold_duration", "rotate_duration", "hold_after_rotate", "standoff", "clearance"):
-        v = getattr(s.forearm, name)
-        if not (math.isfinite(v) and v >= 0):
-            raise UserError(f"forearm.{name}: must be a non-negative number, got {v}")
-    if s.forearm.top_clearance is not None and not (math.isfinite(s.forearm.top_clearance)
-                                                    and s.forearm.top_clearance >= 0):
-        raise UserError(f"forearm.top_clearance: must be a non-negative number, got {s.forearm.top_clearance}")
-    for name in ("thumb_closure", "finger_closure", "effort_limit"):
-        v = getattr(s.hand, name)
-        if not (math.isfinite(v) and 0 <= v <= 1):
-            raise UserError(f"hand.{name}: must be in [0, 1], got {v}")
-    if s.duration is not None and not s.duration > 0:
-        raise UserError(f"duration: must be positive, got {s.duration}")
-    if not s.outputs.log_rate > 0 or not s.outputs.quality_rate > 0:
-        raise UserError("outputs.log_rate and outputs.quality_rate must be positive")
+    # every numeric key: _check_numbers (NUMERIC_RANGES) above
     if s.forearm.grasp_height is not None and not 0 < s.forearm.grasp_height <= OBJECTS[s.object.name].height:
         raise UserError(f"forearm.grasp_height: must be in (0, {OBJECTS[s.object.name].height:g}] m, the "
                         f"height of {s.object.name}, got {s.forearm.grasp_height:g}")
@@ -291,21 +274,7 @@ def _validate_episode(e: EpisodeConfig) -> None:
         raise UserError(f"episode.approach: must be one of {APPROACHES}, got {e.approach!r}")
     if e.subject not in EPISODE_SUBJECTS:
         raise UserError(f"episode.subject: must be one of {EPISODE_SUBJECTS}, got {e.subject!r}")
-    if e.subject_index < 0:
-        raise UserError(f"episode.subject_index: must be >= 0, got {e.subject_index}")
-    if not 0 <= e.recognizer_accuracy <= 1:
-        raise UserError(f"episode.recognizer_accuracy: must be in [0, 1], got {e.recognizer_accuracy}")
-    if not 0 < e.distance_threshold_m < 1.2:
-        raise UserError(f"episode.distance_threshold_m: must be in (0, 1.2) m, got {e.distance_threshold_m}")
-    if e.max_attempts < 1:
-        raise UserError(f"episode.max_attempts: must be >= 1, got {e.max_attempts}")
-    if not e.attempt_timeout_s > 0:
-        raise UserError(f"episode.attempt_timeout_s: must be positive, got {e.attempt_timeout_s}")
-    if not abs(e.csc_forearm_roll_deg) <= 90:
-        raise UserError(f"episode.csc_forearm_roll_deg: must be within +/-90 deg, got {e.csc_forearm_roll_deg}")
-    for name in ("top_wrist_gain", "side_wrist_gain"):
-        if not math.isfinite(getattr(e, name)):
-            raise UserError(f"episode.{name}: must be a finite number")
+    # numeric keys: _check_numbers (NUMERIC_RANGES)
 
 
 def load_scenario(path: str | Path | None = None, data: str | None = None) -> Scenario:

@@ -141,11 +141,15 @@ def test_invalid_distance_readings_never_trigger():
     assert r.state is SacState.PRESHAPING
 
 
-def test_shake_aborts_a_held_grasp():
+def _holding():
     r = to_suggestion(Rig())
     r.command().step(0.3, distance=[0.01], distance_status=[0])
     r.step(0.1, trajectory_phase=[TrajectoryPhase.HOLDING])
     assert r.state is SacState.HOLDING
+    return r
+
+def test_shake_aborts_a_held_grasp():
+    r = _holding()
     r.shake()
     assert r.state is SacState.OPENING
 
@@ -202,13 +206,6 @@ def test_a_too_close_reading_triggers_the_closing():
     r.step(0.1, distance=[0.01], distance_status=[STATUS_TOO_CLOSE])
     assert r.state is SacState.CLOSING
 
-
-def _holding():
-    r = to_suggestion(Rig())
-    r.command().step(0.3, distance=[0.01], distance_status=[0])
-    r.step(0.1, trajectory_phase=[TrajectoryPhase.HOLDING])
-    assert r.state is SacState.HOLDING
-    return r
 
 
 def test_object_lost_while_holding_opens_the_hand():

@@ -300,8 +300,8 @@ class RayExecutor:
             kwargs = dict(include_dashboard=False, log_to_driver=False)
             if address:
                 ray.init(address=address, **kwargs)
-            else:
-                ray.init(num_cpus=int(workers or os.cpu_count() or 1), **kwargs)
+            else:  # a local instance: advertise loopback only (no other node is meant to join)
+                ray.init(num_cpus=int(workers or os.cpu_count() or 1), _node_ip_address="127.0.0.1", **kwargs)
             self._started = True
         self.workers = int(ray.cluster_resources().get("CPU", 1))
         self._remote = ray.remote(num_cpus=1, max_calls=1 if fresh_process else 0)(run_one)
