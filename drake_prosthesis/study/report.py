@@ -99,7 +99,7 @@ def plot_figures(summary: dict, folder: Path, title: str) -> list[Path]:
     ax.set_xticks(range(len(names)))
     ax.set_xticklabels(names, rotation=40, ha="right", fontsize=8)
     ax.set_ylabel("mean attempts")
-    ax.set_title("attempts per object (simulated; 1 = all first-trial successes; cf. Fig. 5.12)", fontsize=9)
+    ax.set_title("attempts per object (simulated; cf. Fig. 5.12)\n1 = every grasp succeeded in its first trial", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     out.append(folder / "fig_attempts.png")
