@@ -6,6 +6,7 @@ The machinery is tested with the cheap deterministic fake episode
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -19,6 +20,7 @@ from drake_prosthesis.cli import main
 from drake_prosthesis.errors import UserError
 from drake_prosthesis.study.analysis import THESIS_5_4_2, add_workload_proxy, analyze, friedman
 from drake_prosthesis.study.executors import InlineExecutor, LocalExecutor, run_one
+from drake_prosthesis.study.loopback import is_loopback, listening_sockets
 from drake_prosthesis.study.results import ResultStore, make_record, read_records
 from drake_prosthesis.study.runner import results_table, run_study
 from drake_prosthesis.study.spec import (balanced_latin_square, load_study_spec, object_tasks,
@@ -229,10 +231,31 @@ def test_local_and_ray_give_the_same_table(tmp_path):
     ray_ex = RayExecutor(workers=2)
     try:
         run = run_study(spec, tmp_path / "ray", executor=ray_ex, progress=False)
+        # The instance is reachable on loopback only: its namespace has no other device, every
+        # socket it listens on there is a loopback address, and `ss` outside sees none of them.
+        assert ray_ex.interfaces == ["lo"]
+        inside = listening_sockets(ray_ex.host_pid)
+        assert inside and all(is_loopback(addr) for addr, _ in inside), inside
+        ss = subprocess.run(["ss", "-ltnpH"], capture_output=True, text=True, check=True).stdout
+        ray_lines = [x for x in ss.splitlines() if re.search(r"raylet|gcs_server|ray::", x)]
+        assert ray_lines == [], ray_lines
     finally:
         ray_ex.close()
     assert run.executor == "ray" and run.ran == 18
     assert results_table(tmp_path / "local") == results_table(tmp_path / "ray")
+
+
+def test_ray_address_where_nothing_listens_is_a_one_line_error(tmp_path, capsys):
+    pytest.importorskip("ray")
+    spec_file = tmp_path / "tiny.yaml"
+    spec_file.write_text(TINY)
+    t0 = time.monotonic()
+    rc = main(["study", "run", str(spec_file), "--out", str(tmp_path / "r"), "--quiet",
+               "--ray-address", "127.0.0.1:9"])  # the discard port: nothing answers on loopback
+    assert rc == 2 and time.monotonic() - t0 < 30
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "127.0.0.1:9" in err[0] and "no Ray cluster" in err[0]
+    assert not (tmp_path / "r").exists() or not any((tmp_path / "r").iterdir())
 
 
 def test_killed_study_resumes_to_the_same_table(tmp_path):

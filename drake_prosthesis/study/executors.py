@@ -18,6 +18,7 @@ import importlib
 import math
 import multiprocessing
 import os
+import socket
 import time
 import traceback
 from typing import Callable, Iterable, Iterator, Union
@@ -267,8 +268,104 @@ class LocalExecutor:
         self._pool = []
 
 
+def _ray_map(ray, remote, episode_fn: EpisodeRef, specs: list[dict], workers: int,
+             timeout_s: float | None) -> Iterator[tuple[int, dict]]:
+    """Run ``specs`` as Ray tasks, at most ``2 * workers`` at a time; yield (index, record)."""
+    fn_ref = ray.put(episode_fn)
+    it = iter(enumerate(specs))
+    pending: dict = {}  # ref -> (index, spec, start time)
+
+    def submit(item):
+        i, spec = item
+        pending[remote.remote(fn_ref, spec)] = (i, spec, time.perf_counter())
+
+    for item in it:
+        submit(item)
+        if len(pending) >= 2 * workers:
+            break
+    while pending:
+        timeout = None
+        if timeout_s is not None:
+            timeout = max(0.0, min(t0 + timeout_s for _, _, t0 in pending.values()) - time.perf_counter())
+        done, _ = ray.wait(list(pending), num_returns=1, timeout=timeout)
+        finished = []
+        for ref in done:
+            i, spec, t0 = pending.pop(ref)
+            try:
+                finished.append((i, ray.get(ref)))
+            except Exception as err:  # the worker died under the task
+                finished.append((i, make_record(spec, None, f"worker failed: {type(err).__name__}",
+                                                time.perf_counter() - t0)))
+        if timeout_s is not None:
+            now = time.perf_counter()
+            for ref, (i, spec, t0) in list(pending.items()):
+                if now - t0 >= timeout_s:
+                    ray.cancel(ref, force=True)
+                    pending.pop(ref)
+                    finished.append((i, make_record(spec, None, f"timed out after {timeout_s:g} s of "
+                                                                "wall-clock time", now - t0)))
+        for item in finished:
+            yield item
+            nxt = next(it, None)
+            if nxt is not None:
+                submit(nxt)
+
+
+def _ray_host_main(conn, num_cpus: int, fresh_process: bool, timeout_s: float | None,
+                   isolate: bool) -> None:
+    """The process that owns a local Ray instance: (episode_fn, specs) in, records out.
+
+    With ``isolate`` it first enters a private network namespace (:mod:`.loopback`), so the
+    instance it starts is reachable on loopback only.
+    """
+    from drake_prosthesis.study import loopback
+
+    try:
+        if isolate:
+            loopback.enter_loopback_namespace()
+        import ray
+
+        ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
+        remote = ray.remote(num_cpus=1, max_calls=1 if fresh_process else 0)(run_one)
+        workers = int(ray.cluster_resources().get("CPU", 1))
+    except BaseException as err:
+        conn.send(("error", f"{type(err).__name__}: {err}", isinstance(err, loopback.NamespaceUnavailable)))
+        return
+    conn.send(("ready", workers, loopback.network_interfaces()))
+    try:
+        while True:
+            msg = conn.recv()
+            if msg is None:
+                break
+            episode_fn, specs = msg
+            for i, record in _ray_map(ray, remote, episode_fn, specs, workers, timeout_s):
+                conn.send(("record", i, record))
+            conn.send(("done",))
+    except (EOFError, OSError):
+        pass
+    finally:
+        ray.shutdown()
+
+
+def _check_ray_address(address: str, timeout_s: float = 5.0) -> None:
+    """Fail fast (UserError) when nothing listens at a ``host:port`` or ``ray://host:port``."""
+    target = address[len("ray://"):] if address.startswith("ray://") else address
+    host, sep, port = target.rpartition(":")
+    if not sep or not port.isdigit():
+        return  # "auto" or a bare host: Ray resolves it and reports its own error
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
+    except OSError as err:
+        raise UserError(f"--ray-address {address}: no Ray cluster answers there ({err})") from None
+
+
 class RayExecutor:
     """Episodes as Ray tasks, on an existing cluster or a local Ray instance.
+
+    A local instance runs in a helper process inside a private network namespace whose only
+    device is loopback (:mod:`drake_prosthesis.study.loopback`): Ray itself binds every
+    interface and cannot be told otherwise. Where the machine does not allow such a namespace
+    the executor refuses with a clear error, unless ``all_interfaces=True``.
 
     Parameters
     ----------
@@ -283,70 +380,110 @@ class RayExecutor:
     timeout_s : float or None
         Wall-clock limit of one episode, s; an episode past it is cancelled and recorded as timed
         out, a task whose worker died as failed.
+    all_interfaces : bool
+        Start the local instance in this process, listening on every interface (Ray's default).
+    start_timeout_s : float
+        Wall-clock limit for starting the local instance, s.
     """
 
     name = "ray"
 
     def __init__(self, address: str | None = None, workers: int | None = None,
-                 fresh_process: bool = False, timeout_s: float | None = DEFAULT_EPISODE_WALL_TIMEOUT_S):
+                 fresh_process: bool = False, timeout_s: float | None = DEFAULT_EPISODE_WALL_TIMEOUT_S,
+                 all_interfaces: bool = False, start_timeout_s: float = 120.0):
         try:
             import ray
         except ImportError:
-            raise UserError("--ray-address needs Ray: pip install 'drake_prosthesis[ray]'") from None
+            raise UserError("Ray is not installed: pip install 'drake_prosthesis[ray]'") from None
         self._ray = ray
         self._started = False
+        self._host = None
         self.timeout_s = timeout_s
+        self.fresh_process = fresh_process
+        self.interfaces: list[str] | None = None  # network devices the local instance can use
+        num_cpus = int(workers or os.cpu_count() or 1)
+        if address is None and not all_interfaces:
+            self._start_host(num_cpus, start_timeout_s)
+            return
         if not ray.is_initialized():
             kwargs = dict(include_dashboard=False, log_to_driver=False)
             if address:
-                ray.init(address=address, **kwargs)
-            else:  # a local instance: advertise loopback only (no other node is meant to join)
-                ray.init(num_cpus=int(workers or os.cpu_count() or 1), _node_ip_address="127.0.0.1", **kwargs)
+                _check_ray_address(address)
+                try:
+                    ray.init(address=address, **kwargs)
+                except (ConnectionError, RuntimeError, ValueError) as err:
+                    raise UserError(f"--ray-address {address}: {err}") from None
+            else:
+                ray.init(num_cpus=num_cpus, **kwargs)
             self._started = True
         self.workers = int(ray.cluster_resources().get("CPU", 1))
         self._remote = ray.remote(num_cpus=1, max_calls=1 if fresh_process else 0)(run_one)
 
+    def _start_host(self, num_cpus: int, start_timeout_s: float) -> None:
+        ctx = multiprocessing.get_context("spawn")
+        self._conn, child = ctx.Pipe()
+        self._host = ctx.Process(target=_ray_host_main, daemon=True, name="ray-host",
+                                 args=(child, num_cpus, self.fresh_process, self.timeout_s, True))
+        self._host.start()
+        child.close()
+        if not self._conn.poll(start_timeout_s):
+            self.close()
+            raise UserError(f"the local Ray instance did not start within {start_timeout_s:g} s")
+        try:
+            msg = self._conn.recv()
+        except EOFError:
+            self.close()
+            raise UserError("the local Ray instance's process died while starting") from None
+        if msg[0] == "error":
+            self.close()
+            if msg[2]:
+                raise UserError(f"a local Ray instance is kept on loopback in a private network namespace, "
+                                f"which this machine does not allow ({msg[1]}); pass --ray-all-interfaces "
+                                "to let it listen on every interface, or use the local executor") from None
+            raise UserError(f"the local Ray instance did not start: {msg[1]}")
+        _, self.workers, self.interfaces = msg
+
+    @property
+    def host_pid(self) -> int | None:
+        """Process id of the local instance's host process (None on a cluster)."""
+        return self._host.pid if self._host is not None else None
+
     def map_unordered(self, episode_fn: EpisodeRef, specs: Iterable[dict]) -> Iterator[dict]:
-        ray = self._ray
-        fn_ref = ray.put(episode_fn)
-        it = iter(list(specs))
-        pending: dict = {}  # ref -> (spec, start time)
-
-        def submit(spec):
-            pending[self._remote.remote(fn_ref, spec)] = (spec, time.perf_counter())
-
-        for spec in it:
-            submit(spec)
-            if len(pending) >= 2 * self.workers:
-                break
-        while pending:
-            timeout = None
-            if self.timeout_s is not None:
-                timeout = max(0.0, min(t0 + self.timeout_s for _, t0 in pending.values()) - time.perf_counter())
-            done, _ = ray.wait(list(pending), num_returns=1, timeout=timeout)
-            finished = []
-            for ref in done:
-                spec, t0 = pending.pop(ref)
-                try:
-                    finished.append(ray.get(ref))
-                except Exception as err:  # the worker died under the task
-                    finished.append(make_record(spec, None, f"worker failed: {type(err).__name__}",
-                                                time.perf_counter() - t0))
-            if self.timeout_s is not None:
-                now = time.perf_counter()
-                for ref, (spec, t0) in list(pending.items()):
-                    if now - t0 >= self.timeout_s:
-                        ray.cancel(ref, force=True)
-                        pending.pop(ref)
-                        finished.append(make_record(spec, None, f"timed out after {self.timeout_s:g} s of "
-                                                                 "wall-clock time", now - t0))
-            for record in finished:
+        specs = list(specs)
+        if self._host is None:
+            for _, record in _ray_map(self._ray, self._remote, episode_fn, specs, self.workers, self.timeout_s):
                 yield record
-                nxt = next(it, None)
-                if nxt is not None:
-                    submit(nxt)
+            return
+        self._conn.send((episode_fn, specs))
+        left = dict(enumerate(specs))
+        t0 = time.perf_counter()
+        while left:
+            try:
+                msg = self._conn.recv()
+            except (EOFError, OSError):  # the host died: its unfinished episodes are errors
+                for spec in left.values():
+                    yield make_record(spec, None, "the local Ray instance's process died",
+                                      time.perf_counter() - t0)
+                self.close()
+                return
+            if msg[0] == "record":
+                left.pop(msg[1], None)
+                yield msg[2]
+            elif msg[0] == "done":
+                break
 
     def close(self) -> None:
+        if self._host is not None:
+            try:
+                self._conn.send(None)
+            except (OSError, BrokenPipeError):
+                pass
+            self._host.join(timeout=30.0)
+            if self._host.is_alive():
+                self._host.kill()
+                self._host.join(timeout=5.0)
+            self._conn.close()
+            self._host = None
         if self._started:
             self._ray.shutdown()
             self._started = False
@@ -354,13 +491,15 @@ class RayExecutor:
 
 def make_executor(workers: int | None = None, ray_address: str | None = None,
                   use_ray: bool = False, fresh_process: bool = False,
-                  timeout_s: float | None = DEFAULT_EPISODE_WALL_TIMEOUT_S):
+                  timeout_s: float | None = DEFAULT_EPISODE_WALL_TIMEOUT_S,
+                  ray_all_interfaces: bool = False):
     """The executor the command line asks for: Ray if an address (or ``use_ray``), else local.
 
     ``workers=0`` runs inline in this process .
     """
     if ray_address or use_ray:
-        return RayExecutor(address=ray_address, workers=workers, fresh_process=fresh_process, timeout_s=timeout_s)
+        return RayExecutor(address=ray_address, workers=workers, fresh_process=fresh_process, timeout_s=timeout_s,
+                           all_interfaces=ray_all_interfaces)
     if workers == 0:
         return InlineExecutor(timeout_s=timeout_s)
     return LocalExecutor(workers=workers, fresh_process=fresh_process, timeout_s=timeout_s)

@@ -27,7 +27,10 @@ def register_study(subparsers) -> argparse.ArgumentParser:
                    help="worker processes (default: all cores; 0: run in this process)")
     r.add_argument("--ray-address", default=None,
                    help="run on this Ray cluster (e.g. auto, ray://head:10001) instead of local processes")
-    r.add_argument("--ray", action="store_true", help="run on a local Ray instance")
+    r.add_argument("--ray", action="store_true",
+                   help="run on a local Ray instance (kept on loopback in a private network namespace)")
+    r.add_argument("--ray-all-interfaces", action="store_true",
+                   help="let the local Ray instance listen on every network interface (Ray's default)")
     r.add_argument("--fresh-process", action="store_true",
                    help="start a new worker process for every episode (guards against state leaking "
                         "between episodes; ~2 s start-up each)")
@@ -70,7 +73,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     executor = make_executor(workers=args.workers, ray_address=args.ray_address,  # workers 0: inline
                              use_ray=args.ray, fresh_process=args.fresh_process,
-                             timeout_s=args.episode_wall_timeout or None)
+                             timeout_s=args.episode_wall_timeout or None,
+                             ray_all_interfaces=args.ray_all_interfaces)
     try:
         run = run_study(spec, out, executor=executor, workers=args.workers, progress=not args.quiet,
                         limit=args.limit)
