@@ -136,6 +136,9 @@ def validate_study_spec(s: StudySpec, allow_external_episode_function: bool = Fa
     if not _NAME.match(s.name or ""):
         raise UserError(f"name: must be 1-100 letters, digits, '_', '.' or '-', starting with a letter or "
                         f"digit (it names the results folder), got {s.name!r}")
+    for key, seed in (("seed", s.seed), ("subjects.seed", s.subjects.seed)):
+        if not 0 <= seed <= 2**32 - 1:
+            raise UserError(f"{key}: must be an integer in [0, 2**32 - 1], got {seed}")
     if not 1 <= s.subjects.count <= MAX_SUBJECTS:
         raise UserError(f"subjects.count: must be in [1, {MAX_SUBJECTS}], got {s.subjects.count}")
     known = _subject_distribution_fields()
