@@ -227,10 +227,15 @@ def load(path: str | Path, verify_hash: bool = True) -> AnyData:
         raise DataFormatError(f"{npz_path}: no such file")
     if not json_path.exists():
         raise DataFormatError(f"{npz_path}: sidecar {json_path.name} is missing")
+    for p in (npz_path, json_path):
+        if not p.is_file():
+            raise DataFormatError(f"{p}: not a regular file")
     try:
         meta = json.loads(json_path.read_bytes().decode("utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as err:
         raise DataFormatError(f"{json_path}: not valid JSON ({err})") from None
+    except OSError as err:
+        raise DataFormatError(f"{json_path}: cannot read it ({err.strerror})") from None
     if not isinstance(meta, dict):
         raise DataFormatError(f"{json_path}: the sidecar must be a JSON object with format, kind, ..., "
                               f"got {type(meta).__name__}")
@@ -249,7 +254,10 @@ def load(path: str | Path, verify_hash: bool = True) -> AnyData:
         raise DataFormatError(f"{json_path}: unknown kind {kind!r}; expected one of "
                               f"{sorted(_SAMPLE_ARRAYS)}")
     _check_meta(kind, meta, where)
-    raw = npz_path.read_bytes()
+    try:
+        raw = npz_path.read_bytes()
+    except OSError as err:
+        raise DataFormatError(f"{where}: cannot read it ({err.strerror})") from None
     if verify_hash and meta.get("npz_sha256") and \
             hashlib.sha256(raw).hexdigest() != meta["npz_sha256"]:
         raise DataFormatError(f"{where}: contents do not match the sidecar's npz_sha256 "
