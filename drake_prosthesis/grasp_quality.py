@@ -12,11 +12,18 @@ about 16 000 facets). It grows an inner polytope from a simplex with the expandi
 inner polytope closest to the origin, ask for the support point of all wrenches in its normal
 direction, and stop when no wrench lies beyond that facet; then that facet is a facet of the full
 hull and, since the inner polytope lies inside the full hull, it is the closest one. The result is
-the exact minimum facet distance, the same number a full Qhull hull gives (to ~1e-15 relative for
-well-conditioned sets such as the hand's grasps; for ill-conditioned sets -- contacts far from the
-centre of mass compared with their spread, nearly coplanar cones -- the facets themselves are only
-as accurate as double precision allows, and a result below 1e-11 of the largest wrench
-coordinate reads 0)
+the exact minimum facet distance, the same number a full Qhull hull gives.
+
+Accuracy: for the hand's grasps (contacts within ~0.2 m of the centre of mass, spread over a few
+cm) the two agree to 2e-13 relative (worst of 223 random force-closure grasps), and an independent
+reference agreed on 615 random grasps.
+The facets of an ill-conditioned set are only as accurate as double precision allows: the error
+grows with the ratio of the contacts' distance from the centre of mass to their spread (EPA and
+Qhull agree to 1e-6 at a ratio of 2e5 and differ by up to 2x at 2e7), and a result below 1e-11 of
+the largest wrench coordinate reads 0. Inputs past ``MAX_OFFSET_TO_SPREAD`` (1e5) or with a torque
+scale far from 1 / contact distance (``TORQUE_SCALE_RANGE``) are refused with a ValueError rather
+than answered wrongly; so are sets over 32768 primitive wrenches, where the exact fallback would run
+for minutes
 (``ferrari_canny_l1_qhull``, kept as the reference, for benchmarks, and as the fallback should the
 loop ever fail to certify a result).
 
@@ -119,7 +126,36 @@ def _validate(points, normals, mu, num_edges, torque_scale):
         torque_scale = float(torque_scale)
         if not np.isfinite(torque_scale) or torque_scale <= 0.0:
             raise ValueError(f"torque_scale must be finite and > 0, got {torque_scale}")
+    _check_conditioning(points, torque_scale)
     return points, normals / lengths[:, None], mu, int(num_edges), torque_scale
+
+
+MAX_OFFSET_TO_SPREAD = 1e5
+"""Largest ratio of the contacts' distance from the centre of mass to their spread that epsilon
+is computed for: beyond it the hull's facets, and so epsilon, lose their significant digits in
+double precision (measured: EPA and Qhull differ by up to 2x at 1e6 m offsets of a 5 cm grasp)."""
+TORQUE_SCALE_RANGE = (1e-5, 1e5)
+"""Accepted range of ``torque_scale`` x largest contact distance (1 by default): outside it the
+torques dwarf the forces or vanish beside them, and the cut at 1e-11 of the largest wrench
+coordinate can turn a force-closure grasp into 0."""
+
+
+def _check_conditioning(points: np.ndarray, torque_scale: float | None) -> None:
+    """ValueError for contact sets whose epsilon double precision cannot resolve."""
+    if len(points) == 0:
+        return
+    rmax = float(np.max(np.linalg.norm(points, axis=1)))
+    spread = float(np.max(np.linalg.norm(points - points.mean(axis=0), axis=1)))
+    if spread > 0.0 and rmax > MAX_OFFSET_TO_SPREAD * spread:
+        raise ValueError(f"the contacts lie up to {rmax:.3g} m from the centre of mass but only {spread:.3g} m "
+                         f"from their centroid (ratio over {MAX_OFFSET_TO_SPREAD:g}): epsilon is not resolvable "
+                         "in double precision; give the points relative to the object's centre of mass")
+    if torque_scale is not None and rmax > 0.0:
+        lo, hi = TORQUE_SCALE_RANGE
+        if not lo <= torque_scale * rmax <= hi:
+            raise ValueError(f"torque_scale x largest contact distance is {torque_scale * rmax:.3g}, outside "
+                             f"[{lo:g}, {hi:g}]: torques and forces differ too much in size for epsilon to be "
+                             "resolved; use about 1 / (contact distance), the default")
 
 
 def _default_torque_scale(points: np.ndarray) -> float:

@@ -394,3 +394,18 @@ def test_too_many_primitive_wrenches_are_refused_quickly():
     with pytest.raises(ValueError, match="32768"):
         ferrari_canny_l1(0.05 * p, -p, 0.5, num_edges=1700)
     assert time.perf_counter() - t0 < 5.0
+
+
+def test_contacts_far_from_the_centre_of_mass_are_refused_not_answered_wrongly():
+    rng = np.random.default_rng(0)
+    n = rng.normal(size=(6, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    p = -0.05 * n  # a 5 cm grasp around the centre of mass
+    near = ferrari_canny_l1(p + [1e3, 300.0, 0.0], n, 0.5)  # ratio 2e4: resolvable
+    assert near > 0 and near == pytest.approx(ferrari_canny_l1_qhull(p + [1e3, 300.0, 0.0], n, 0.5), rel=1e-6)
+    with pytest.raises(ValueError, match="relative to the object's centre of mass"):
+        ferrari_canny_l1(p + [1e6, 3e5, 0.0], n, 0.5)  # world coordinates by mistake
+    with pytest.raises(ValueError, match="torque_scale x largest contact distance"):
+        ferrari_canny_l1(p + [5e3, 0.0, 0.0], n, 0.5, torque_scale=100.0)  # 0 before, not the value
+    with pytest.raises(ValueError, match="relative to the object's centre of mass"):
+        robust_epsilon(p + [1e6, 0.0, 0.0], n, 0.5, rng=0)
