@@ -36,6 +36,29 @@ BROKEN = [
     ("episode: {subject: sampled, subject_distribution: {bogus: [1, 2]}}", "episode.subject_distribution.bogus"),
     ("episode: {subject: sampled, subject_distribution: {reaction_time_s: [-1, 0.2]}}",
      "episode.subject_distribution.reaction_time_s"),
+    ("forearm: {reach_duration: -1}", "forearm.reach_duration"),
+    ("forearm: {close_duration: .inf}", "forearm.close_duration"),
+    ("forearm: {lift_duration: 1e12}", "forearm.lift_duration"),
+    ("forearm: {rotate_duration: .nan}", "forearm.rotate_duration"),
+    ("forearm: {hold_after_rotate: -3}", "forearm.hold_after_rotate"),
+    ("forearm: {start_delay: 1e5}", "forearm.start_delay"),
+    ("forearm: {clearance: 2.0}", "forearm.clearance"),
+    ("forearm: {hand_yaw_deg: .inf}", "forearm.hand_yaw_deg"),
+    ("forearm: {approach: sideways}", "forearm.approach"),
+    ("hand: {effort_limit: .nan}", "hand.effort_limit"),
+    ("hand: {effort_limit: 5}", "hand.effort_limit"),
+    ("hand: {thumb_closure: -0.5}", "hand.thumb_closure"),
+    ("hand: {finger_closure: 1e3}", "hand.finger_closure"),
+    ("hand_size: giant", "hand_size"),
+    ("contact_mode: hydroelastic", "contact_mode"),
+    ("object: {name: teapot}", "object.name"),
+    ("object: {nmae: apple}", "nmae"),
+    ("object: [1, 2, 3]", "object"),
+    ("forearm: 7", "forearm"),
+    ("time_step: fast", "time_step"),
+    ("episode: {scheme: magic}", "episode.scheme"),
+    ("episode: {recognizer_accuracy: 1.5}", "episode.recognizer_accuracy"),
+    ("episode: {distance_threshold_m: 5.0}", "episode.distance_threshold_m"),
 ]
 
 
@@ -43,6 +66,17 @@ BROKEN = [
 def test_broken_value_is_an_error_naming_the_key(text, key):
     with pytest.raises(UserError, match=key.replace(".", r"\.")):
         load_scenario(data=text)
+
+
+@pytest.mark.parametrize("text,key", BROKEN, ids=[k for _, k in BROKEN])
+def test_broken_scenario_file_exits_2_with_one_line(text, key, tmp_path, capsys):
+    """Through the command line, as a user meets it: exit code 2, one line, nothing written."""
+    path = tmp_path / "broken.yaml"
+    path.write_text(text + "\n")
+    assert cli.main(["simulate", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and key in err[0], err
+    assert not (tmp_path / "out").exists()
 
 
 def test_subject_distribution_can_be_used_in_a_scenario():

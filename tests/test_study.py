@@ -119,6 +119,8 @@ def test_episode_seeds_do_not_depend_on_study_size():
     ("episode_function: nocolon", "episode_function: expected 'module:function'"),
     ("[1, 2]", "study: expected a mapping"),
     ("name: [unclosed", "not valid YAML"),
+    ("seed: -1", "seed: must be an integer in [0, 2**32 - 1]"),
+    ("subjects: {seed: 5000000000}", "subjects.seed: must be an integer"),
 ])
 def test_spec_errors_name_the_key(text, message):
     with pytest.raises(UserError) as err:
