@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from drake_prosthesis.grasp_quality import ferrari_canny_l1, ferrari_canny_l1_qhull
+from drake_prosthesis.metrics.epsilon import ferrari_canny_l1, ferrari_canny_l1_qhull
 
 
 def ellipsoid_grasp(n: int, rng: np.random.Generator, axes=(0.04, 0.05, 0.07)):

@@ -2,7 +2,7 @@
 
 Two measurements, both printed:
 
-1. Inside the default diagram (diagrams/default.yaml's station, point contact, 1 ms step): the
+1. Inside the default diagram (drake_prosthesis/diagrams/default.yaml's station, point contact, 1 ms step): the
    station driven by a VirtualUser (SAC script, open loop), without and with the full sensor
    suite. Each Python system's update callback is timed (calls, mean us per call, ms per
    simulated second), and the real-time factors give the total overhead including the C++
@@ -27,11 +27,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
 
-from drake_prosthesis.objects import get_object
-from drake_prosthesis.scenario import default_scenario_path, load_scenario
-from drake_prosthesis.station import build_station
+from drake_prosthesis.plant.objects import get_object
+from drake_prosthesis.simulation.scenario import default_scenario_path, load_scenario
+from drake_prosthesis.simulation.station import build_station
 from drake_prosthesis.systems import camera, distance, emg, imu, recognizer, virtual_user
-from drake_prosthesis.systems.forearm import mount_positions, palm_grasp_pose
+from drake_prosthesis.plant.forearm import mount_positions, palm_grasp_pose
 
 STATS: dict = defaultdict(lambda: [0, 0.0])
 

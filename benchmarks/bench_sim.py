@@ -1,6 +1,6 @@
 """Real-time factor of the default scenario, and the cost of our Python systems.
 
-For each contact mode it runs the scripted grasp (diagrams/scripted_grasp.yaml) three ways in one
+For each contact mode it runs the scripted grasp (drake_prosthesis/diagrams/scripted_grasp.yaml) three ways in one
 process, so the ratios compare like with like on the same machine state:
 
 * ``python``: the diagram of ``drake-prosthesis simulate`` (3 Python CascadedMotorControllers,
@@ -18,8 +18,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from drake_prosthesis.scenario import scripted_scenario_path, load_scenario
-from drake_prosthesis.simulate import run_scenario
+from drake_prosthesis.simulation.scenario import scripted_scenario_path, load_scenario
+from drake_prosthesis.simulation.run import run_scenario
 
 
 def rtf(mode: str, controller: str, monitors: bool, repeats: int,

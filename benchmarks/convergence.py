@@ -1,13 +1,13 @@
 """Step convergence table: scenario x plant step -> outcome and cost (docs/physics.md).
 
     .venv/bin/python benchmarks/convergence.py                       # default episode + scripted grasp
-    .venv/bin/python benchmarks/convergence.py diagrams/*.yaml --steps 0.0005 0.001 0.002 0.003
-    .venv/bin/python benchmarks/convergence.py diagrams/*.yaml --contact-mode fidelity --steps 0.001
+    .venv/bin/python benchmarks/convergence.py drake_prosthesis/diagrams/*.yaml --steps 0.0005 0.001 0.002 0.003
+    .venv/bin/python benchmarks/convergence.py drake_prosthesis/diagrams/*.yaml --contact-mode fidelity --steps 0.001
 
 Episodes run their first attempt only (a second attempt would hide a failed first). Each row
 gives success, score, object slip while lifting and rotating, mean grasp force and epsilon while
 holding (scripted grasps), real-time factor and wall time; the last column lists the
-convergence criteria (``drake_prosthesis.convergence.TOLERANCES``) the scenario breaks against
+convergence criteria (``drake_prosthesis.simulation.convergence.TOLERANCES``) the scenario breaks against
 its finest step.
 """
 
@@ -17,8 +17,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from drake_prosthesis.convergence import convergence_failures, outcome_at_step
-from drake_prosthesis.scenario import default_scenario_path, load_scenario, scripted_scenario_path
+from drake_prosthesis.simulation.convergence import convergence_failures, outcome_at_step
+from drake_prosthesis.simulation.scenario import default_scenario_path, load_scenario, scripted_scenario_path
 
 
 def _fmt(v, spec):

@@ -10,9 +10,9 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "simulate",
         help="run one scenario (default: the SAC soup-can episode) and write report.json + plots",
-        description="Simulate one scenario file from diagrams/ and write report.json and PNG plots.",
+        description="Simulate one scenario file from drake_prosthesis/diagrams/ and write report.json and PNG plots.",
     )
-    p.add_argument("scenario", nargs="?", help="scenario YAML (default: diagrams/default.yaml)")
+    p.add_argument("scenario", nargs="?", help="scenario YAML, or the name of a bundled one (e.g. sac_mustard_bottle; default: default)")
     p.add_argument("--out", default="out/simulate", help="output folder (default: out/simulate)")
     p.add_argument("--meshcat", action="store_true",
                    help="show the run live in Meshcat (serves on localhost only)")
@@ -44,9 +44,11 @@ def prepare_output_dir(out: Path) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    from drake_prosthesis.scenario import default_scenario_path, load_scenario
+    from drake_prosthesis.simulation.scenario import default_scenario_path, load_scenario
 
-    path = Path(args.scenario) if args.scenario else default_scenario_path()
+    from drake_prosthesis.resources import resolve_file
+
+    path = resolve_file(args.scenario, "scenario") if args.scenario else default_scenario_path()
     scenario = load_scenario(path)
     prepare_output_dir(Path(args.out))
     if args.record:
@@ -57,14 +59,14 @@ def run(args: argparse.Namespace) -> int:
 
         meshcat = Meshcat(MeshcatParams(host=args.meshcat_host))
         print(f"Meshcat: {meshcat.web_url()}")
-    from drake_prosthesis.simulate import run_scenario, write_outputs
+    from drake_prosthesis.simulation.run import run_scenario, write_outputs
 
     result = run_scenario(scenario, meshcat=meshcat, record=Path(args.record) if args.record else None,
                           progress=not args.quiet)
     written = write_outputs(result, Path(args.out), plots=scenario.outputs.plots and not args.no_plots)
     r = result.report
     if scenario.episode is not None:
-        from drake_prosthesis.episode import print_summary
+        from drake_prosthesis.simulation.episode import print_summary
 
         print_summary(path, r)
     else:

@@ -14,8 +14,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_prosthesis.scenario import Scenario
-from drake_prosthesis.station import build_station
+from drake_prosthesis.simulation.scenario import Scenario
+from drake_prosthesis.simulation.station import build_station
 
 
 HAND_IN_AIR = np.array([0.0, -0.3, 0.35, 0.0, 0.0, 0.0])

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drake_prosthesis.systems.assessment import assess_grasp
+from drake_prosthesis.metrics.assessment import assess_grasp
 
 PHASES = {"lift_start": 1.0, "hold_end": 5.0, "rotate_start": 5.0, "end": 9.0}
 T = np.linspace(0.0, 9.0, 901)

@@ -101,9 +101,9 @@ def test_the_palm_sensor_does_not_see_its_own_hand():
     can's distance, not the palm's own silicone pad 1 mm in front of the sensor."""
     from pydrake.systems.analysis import Simulator
 
-    from drake_prosthesis.episode import build_episode_diagram
-    from drake_prosthesis.scenario import default_scenario_path, load_scenario
-    from drake_prosthesis.simulate import set_station_state
+    from drake_prosthesis.simulation.episode import build_episode_diagram
+    from drake_prosthesis.simulation.scenario import default_scenario_path, load_scenario
+    from drake_prosthesis.simulation.run import set_station_state
 
     sc = load_scenario(default_scenario_path())
     ed = build_episode_diagram(sc, 0)

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from drake_prosthesis import cli
-from drake_prosthesis.episode import EpisodeSpec, run_attempt, run_episode
+from drake_prosthesis.simulation.episode import EpisodeSpec, run_attempt, run_episode
 from drake_prosthesis.errors import UserError
-from drake_prosthesis.scenario import load_scenario
-from drake_prosthesis.simulate import run_scenario, write_outputs
+from drake_prosthesis.simulation.scenario import load_scenario
+from drake_prosthesis.simulation.run import run_scenario, write_outputs
 
 SHORT = {"hold_duration": 1.0, "max_attempts": 1}
 
@@ -121,7 +121,7 @@ def test_run_episode_is_deterministic_by_seed():
 def test_every_scenario_file_loads_and_episode_files_are_named_by_scheme_and_object():
     from pathlib import Path
 
-    from drake_prosthesis.scenario import default_scenario_path
+    from drake_prosthesis.simulation.scenario import default_scenario_path
 
     files = sorted(Path(default_scenario_path()).parent.glob("*.yaml"))
     episodes = 0
@@ -139,7 +139,7 @@ def test_trial_reports_sensor_faults_and_time_per_controller_state(monkeypatch):
     ``faults``; the controller's time in each state adds up to the time after the first command."""
     import dataclasses as dc
 
-    from drake_prosthesis import episode as ep_mod
+    from drake_prosthesis.simulation import episode as ep_mod
 
     real_tof, real_imu = ep_mod.distance.DistanceSensorParams, ep_mod.imu.ImuParams
     monkeypatch.setattr(ep_mod.distance, "DistanceSensorParams",
@@ -164,7 +164,7 @@ def test_a_dropped_object_takes_the_controller_out_of_holding():
     import dataclasses as dc
 
     from drake_prosthesis.grasp_db import default_object_database
-    from drake_prosthesis.grasp_db.objects_db import ObjectDatabase
+    from drake_prosthesis.grasp_db.object_database import ObjectDatabase
 
     db = default_object_database()
     weak = ObjectDatabase([dc.replace(e, grasp_force_N=0.5) for e in db], db.fragility_levels,

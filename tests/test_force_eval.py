@@ -47,9 +47,9 @@ def fake_quality(monkeypatch):
         calls.append((np.array(points), np.array(normals), mu))
         return float(len(points))
 
-    mod = types.ModuleType("drake_prosthesis.grasp_quality")
+    mod = types.ModuleType("drake_prosthesis.metrics.epsilon")
     mod.ferrari_canny_l1 = ferrari_canny_l1
-    monkeypatch.setitem(sys.modules, "drake_prosthesis.grasp_quality", mod)
+    monkeypatch.setitem(sys.modules, "drake_prosthesis.metrics.epsilon", mod)
     return calls
 
 
@@ -84,7 +84,7 @@ def test_compare_epsilon_pairs_on_same_pose(fake_quality):
 
 
 def test_epsilon_with_project_grasp_quality():
-    from drake_prosthesis import grasp_quality  # noqa: F401  (the function compare_epsilon uses)
+    from drake_prosthesis.metrics import epsilon as grasp_quality  # noqa: F401  (the function compare_epsilon uses)
 
     # Two antipodal pads pressing on a 4 cm object plus a third from below: force closure.
     pos = np.zeros((18, 3))

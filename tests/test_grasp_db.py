@@ -14,7 +14,7 @@ from drake_prosthesis.grasp_db.human_grasp_db import (
     nearest_on_path, normalize_time, pregrasp_segmentation, signed_wrist_velocity,
     default_grasp_database, DEFAULT_PATH,
 )
-from drake_prosthesis.grasp_db.objects_db import (
+from drake_prosthesis.grasp_db.object_database import (
     DEFAULT_PATH as OBJECTS_YAML, ObjectDatabaseError, default_object_database,
     object_database_from_dict,
 )

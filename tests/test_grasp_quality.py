@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drake_prosthesis.grasp_quality import (
+from drake_prosthesis.metrics.epsilon import (
     ferrari_canny_l1,
     ferrari_canny_l1_qhull,
     primitive_wrenches,
@@ -121,7 +121,7 @@ def hand_like_grasp(n, rng, radius=0.033):
 
 def test_expanding_polytope_certifies_without_falling_back_to_qhull():
     # _epa_epsilon raises instead of falling back, so this checks the compiled loop itself.
-    from drake_prosthesis.grasp_quality import _epa_epsilon, _qhull_epsilon
+    from drake_prosthesis.metrics.epsilon import _epa_epsilon, _qhull_epsilon
 
     rng = np.random.default_rng(11)
     closed = 0
@@ -151,7 +151,7 @@ def test_expanding_polytope_known_answers():
 
 
 def test_expanding_polytope_origin_outside_and_small_capacity():
-    from drake_prosthesis.grasp_quality import _epa_epsilon, _qhull_epsilon
+    from drake_prosthesis.metrics.epsilon import _epa_epsilon, _qhull_epsilon
 
     rng = np.random.default_rng(13)
     w = primitive_wrenches(*ellipsoid_grasp(20, rng), 0.5)
@@ -165,7 +165,7 @@ def test_import_compiles_nothing():
     import subprocess
     import sys
 
-    code = "import sys, drake_prosthesis.grasp_quality; assert 'numba' not in sys.modules"
+    code = "import sys, drake_prosthesis.metrics.epsilon; assert 'numba' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
@@ -177,7 +177,7 @@ def test_compiles_in_memory_when_no_cache_directory_is_writable(monkeypatch):
 
     import numba
 
-    import drake_prosthesis.grasp_quality as gq
+    import drake_prosthesis.metrics.epsilon as gq
 
     real_njit = numba.njit
 
@@ -385,7 +385,7 @@ def test_too_many_primitive_wrenches_are_refused_quickly():
     fallback ran for minutes -- a clear ValueError instead."""
     import time
 
-    from drake_prosthesis.grasp_quality import ferrari_canny_l1
+    from drake_prosthesis.metrics.epsilon import ferrari_canny_l1
 
     rng = np.random.default_rng(0)
     p = rng.normal(size=(20, 3))

@@ -5,17 +5,18 @@ import math
 import numpy as np
 import pytest
 
-from drake_prosthesis.systems import hand_model
-from drake_prosthesis.systems.hand_model import FINGERS, female, male
+from drake_prosthesis.plant import prosthesis_hand as hand_model
+from drake_prosthesis.resources import models_dir
+from drake_prosthesis.plant.prosthesis_hand import FINGERS, female, male
 from drake_prosthesis.testing import run_hand_in_air, step_command, stopper_fixture
 
 
 def test_committed_sdf_files_match_the_generator():
-    mdir = hand_model.models_dir()
+    mdir = models_dir()
     for dims in (female(), male()):
         path = mdir / "prosthesis" / f"kit_hand_{dims.size}.sdf"
         assert path.read_text() == hand_model.make_hand_sdf(dims), (
-            f"{path} is stale: run python -m drake_prosthesis.systems.hand_model models")
+            f"{path} is stale: run python -m drake_prosthesis.plant.prosthesis_hand models")
 
 
 def test_female_hand_mass_is_the_published_377_g():

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_prosthesis.convergence import convergence_failures, outcome_at_step
-from drake_prosthesis.episode import build_episode_diagram
-from drake_prosthesis.scenario import default_scenario_path, load_scenario, scripted_scenario_path
-from drake_prosthesis.simulate import set_station_state
+from drake_prosthesis.simulation.convergence import convergence_failures, outcome_at_step
+from drake_prosthesis.simulation.episode import build_episode_diagram
+from drake_prosthesis.simulation.scenario import default_scenario_path, load_scenario, scripted_scenario_path
+from drake_prosthesis.simulation.run import set_station_state
 
 STEPS = (0.0005, 0.001, 0.002)
 
@@ -92,7 +92,7 @@ def test_time_step_inside_the_range_does_not_warn():
                                          ("static_friction", 2.5), ("hunt_crossley_dissipation", -1.0),
                                          ("point_stiffness", float("nan"))])
 def test_unphysical_contact_parameter_is_an_error_naming_it(field, value):
-    from drake_prosthesis.systems.hand_model import ContactMaterial
+    from drake_prosthesis.plant.prosthesis_hand import ContactMaterial
 
     with pytest.raises(ValueError, match=field):
         ContactMaterial(**{field: value})
@@ -108,7 +108,7 @@ KNOWN_FAILURE = "# KNOWN FAILURE"
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
 @pytest.mark.parametrize("step", [0.002, 0.001])
 def test_every_shipped_scenario_succeeds_at_the_fast_step_and_half_of_it(path, step):
-    """Each file of diagrams/ succeeds in its first attempt at the `fast` step (2 ms) and at half of
+    """Each file of drake_prosthesis/diagrams/ succeeds in its first attempt at the `fast` step (2 ms) and at half of
     it, unless the file carries a KNOWN FAILURE note with its traced cause (docs/physics.md)."""
     text = path.read_text()
     sc = load_scenario(path)

@@ -18,14 +18,14 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource
 
-from drake_prosthesis.objects import OBJECT_DYNAMIC_FRICTION, get_object
-from drake_prosthesis.scenario import load_scenario, scripted_scenario_path
-from drake_prosthesis.simulate import build_scripted_diagram, set_initial_state
-from drake_prosthesis.station import OBJECT_BODY
-from drake_prosthesis.systems.hand_model import models_dir
+from drake_prosthesis.plant.objects import OBJECT_DYNAMIC_FRICTION, get_object
+from drake_prosthesis.simulation.scenario import load_scenario, scripted_scenario_path
+from drake_prosthesis.simulation.run import build_scripted_diagram, set_initial_state
+from drake_prosthesis.simulation.station import OBJECT_BODY
+from drake_prosthesis.resources import models_dir
 
 G = 9.81
-TABLE_DYNAMIC_FRICTION = 0.4  # models/table.sdf (objects.TABLE_SDF)
+TABLE_DYNAMIC_FRICTION = 0.4  # drake_prosthesis/models/table.sdf (objects.TABLE_SDF)
 
 
 def _combined(a, b):

@@ -9,8 +9,8 @@ import pytest
 
 from drake_prosthesis import cli
 from drake_prosthesis.errors import UserError
-from drake_prosthesis.scenario import Scenario, default_scenario_path, load_scenario
-from drake_prosthesis.simulate import run_scenario, write_outputs
+from drake_prosthesis.simulation.scenario import Scenario, default_scenario_path, load_scenario
+from drake_prosthesis.simulation.run import run_scenario, write_outputs
 from drake_prosthesis.systems.contact_monitor import DIGIT_NAMES
 
 # The scripted grasp of the simulation core (the default scenario is a closed-loop SAC episode).

@@ -5,7 +5,7 @@ import pytest
 
 from drake_prosthesis import cli
 from drake_prosthesis.errors import UserError
-from drake_prosthesis.scenario import load_scenario
+from drake_prosthesis.simulation.scenario import load_scenario
 
 BROKEN = [
     ("forearm: {lift_height: .nan}", "forearm.lift_height"),

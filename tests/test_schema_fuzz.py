@@ -19,7 +19,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from drake_prosthesis.errors import UserError
-from drake_prosthesis.scenario import NUMERIC_RANGES, EpisodeConfig, Scenario, load_scenario
+from drake_prosthesis.simulation.scenario import NUMERIC_RANGES, EpisodeConfig, Scenario, load_scenario
 from drake_prosthesis.study.executors import resolve_episode_function
 from drake_prosthesis.study.spec import StudySpec, load_study_spec, plan_episodes
 
@@ -150,8 +150,8 @@ in_range = st.sampled_from(sorted(k for k in NUMERIC_RANGES if k.startswith(("ob
 @given(st.lists(st.tuples(in_range, st.sampled_from([0.0, 0.1, 0.5, 0.9, 1.0])), min_size=1, max_size=2))
 def test_accepted_scripted_scenarios_give_a_finite_report(changes):
     """Values anywhere in the accepted ranges run to a report with only finite numbers."""
-    from drake_prosthesis.scenario import scripted_scenario_path
-    from drake_prosthesis.simulate import run_scenario
+    from drake_prosthesis.simulation.scenario import scripted_scenario_path
+    from drake_prosthesis.simulation.run import run_scenario
 
     tree = yaml.safe_load(scripted_scenario_path().read_text())
     for key, u in changes:

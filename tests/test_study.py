@@ -46,8 +46,8 @@ def tiny_spec(**overrides):
 
 # ------------------------------------------------------------------------------ spec and plan
 def test_shipped_study_files_load_and_plan():
-    default = load_study_spec(ROOT / "diagrams/studies/default_study.yaml")
-    thesis = load_study_spec(ROOT / "diagrams/studies/thesis_study.yaml")
+    default = load_study_spec(ROOT / "drake_prosthesis/diagrams/studies/default_study.yaml")
+    thesis = load_study_spec(ROOT / "drake_prosthesis/diagrams/studies/thesis_study.yaml")
     assert len(plan_episodes(default)) == 3 * 3 * 3  # subjects x schemes x (soup top, side, apple top)
     assert thesis.subjects.count == 20 and len(thesis.objects) == 12
     plan = plan_episodes(thesis)
@@ -193,7 +193,7 @@ def test_episode_exception_becomes_error_record():
 def test_real_episode_draws_the_planned_subject_from_an_overridden_population():
     from dataclasses import asdict
 
-    from drake_prosthesis.episode import EpisodeSpec, subject_for
+    from drake_prosthesis.simulation.episode import EpisodeSpec, subject_for
     from drake_prosthesis.study.episodes import to_episode_spec
     from drake_prosthesis.study.spec import plan_episodes
 

@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from drake_prosthesis.datasets.hand_model import (
+from drake_prosthesis.datasets.human_hand import (
     CHAINS, FINGERS, JIDX, LOWER_22, PALM_HALF_THICKNESS, UPPER_22, HumanHand,
 )
-from drake_prosthesis.datasets.objects import ObjectShape
+from drake_prosthesis.datasets.study_objects import ObjectShape
 
 _F = {"thumb": "T", "index": "I", "middle": "M", "ring": "R", "little": "L"}
 

@@ -14,11 +14,11 @@ import numpy as np
 
 from drake_prosthesis.datasets.data import ProsthesisDemo, ProsthesisDemoData
 from drake_prosthesis.datasets.grasp_synthesis import GRASP_TAXONOMY, synthesize_grasp
-from drake_prosthesis.datasets.hand_model import (
+from drake_prosthesis.datasets.human_hand import (
     FINGERS, GLOVE_JOINTS_16, HumanHand, human_from_glove,
 )
 from drake_prosthesis.datasets.motion import finger_trajectory, minimum_jerk
-from drake_prosthesis.datasets.objects import get_object
+from drake_prosthesis.datasets.study_objects import get_object
 from drake_prosthesis.datasets.static_study import _bar, measure_glove
 from drake_prosthesis.datasets.subjects import sample_subjects, trial_style
 

@@ -4,7 +4,7 @@ See ``docs/grasp_db.md``. Importing this package does not import Drake; building
 (the prosthesis fingertip paths) does.
 """
 
-from drake_prosthesis.grasp_db.objects_db import (
+from drake_prosthesis.grasp_db.object_database import (
     ObjectDatabase,
     ObjectDatabaseError,
     ObjectEntry,

@@ -65,7 +65,7 @@ def _build(args: argparse.Namespace) -> int:
 
     from drake_prosthesis import datasets as ds
     from drake_prosthesis.grasp_db.human_grasp_db import GraspDatabaseParams, build_grasp_database
-    from drake_prosthesis.grasp_db.objects_db import load_object_database
+    from drake_prosthesis.grasp_db.object_database import load_object_database
 
     src = _find_demos(args.demos)
     data = ds.load(src)
@@ -105,7 +105,7 @@ def _show(args: argparse.Namespace) -> int:
 
 
 def _objects(args: argparse.Namespace) -> int:
-    from drake_prosthesis.grasp_db.objects_db import load_object_database
+    from drake_prosthesis.grasp_db.object_database import load_object_database
 
     db = load_object_database(args.file)
     print(f"object database {db.source}: {len(db)} objects, {len(db.study_objects())} in the "

@@ -40,12 +40,12 @@ from typing import Iterable, Iterator, Sequence
 import numpy as np
 
 from drake_prosthesis.errors import UserError
+from drake_prosthesis.resources import data_dir
 
 FORMAT = "drake_prosthesis.human_grasp_database"
 FORMAT_VERSION = 1
 BUILDER_VERSION = "1"
-DEFAULT_PATH = (Path(__file__).resolve().parent.parent / "data" / "grasp_database"
-                / "human_grasp_database.json")
+DEFAULT_PATH = data_dir() / "grasp_database" / "human_grasp_database.json"
 #: Human hand frame (x distal, y radial, z dorsal) -> prosthesis palm frame (x distal, z volar).
 PALM_FROM_HUMAN = np.diag([1.0, -1.0, -1.0])
 #: Thesis Alg. 2 line 8: the preshape ends 20 % of the way to the peak closing velocity.
@@ -392,7 +392,7 @@ class HumanGraspDatabase:
     def load(cls, path: str | Path, object_db=None) -> "HumanGraspDatabase":
         """Read and validate a database file.
 
-        ``object_db`` (an :class:`~drake_prosthesis.grasp_db.objects_db.ObjectDatabase`), if
+        ``object_db`` (an :class:`~drake_prosthesis.grasp_db.object_database.ObjectDatabase`), if
         given, must know every object and allow every approach of the file.
         """
         path = Path(path)
@@ -462,7 +462,8 @@ def prosthesis_closing_paths(hand_size: str = "female", n: int = 201) -> Prosthe
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import MultibodyPlant
 
-    from drake_prosthesis.systems.hand_model import dimensions_for, models_dir
+    from drake_prosthesis.plant.prosthesis_hand import dimensions_for
+    from drake_prosthesis.resources import models_dir
     from drake_prosthesis.systems.transmission import motor_joint_ranges
 
     dims = dimensions_for(hand_size)
@@ -524,7 +525,7 @@ def human_reference_path(digit: str, closure: np.ndarray) -> np.ndarray:
     """Tip path (M, 3), in the palm frame and in digit lengths, of the synthetic human hand
     model closing every joint of ``digit`` ("thumb": TAbd, TCMC, TMCP, TIP; "middle": MMCP,
     MPIP, MDIP) together from 0 to its flexion limit, at the fractions ``closure`` (M,)."""
-    from drake_prosthesis.datasets.hand_model import HUMAN_JOINTS_22, JOINT_LIMITS, HumanHand
+    from drake_prosthesis.datasets.human_hand import HUMAN_JOINTS_22, JOINT_LIMITS, HumanHand
 
     joints = {"thumb": ("TAbd", "TCMC", "TMCP", "TIP"), "middle": ("MMCP", "MPIP", "MDIP")}[digit]
     hand = HumanHand(0.185)
@@ -584,7 +585,7 @@ def build_grasp(demos: Sequence, object_name: str, approach: str, paths: Prosthe
             [(d.times, d.thumb_tip @ PALM_FROM_HUMAN.T, d.thumb_length_m) for d in demos],
             paths.thumb_tip, paths.closure, thumb_len_pros, dt)
     # Wrist "in a similar way": time-normalise, average, nearest reachable angle.
-    from drake_prosthesis.systems.hand_model import dimensions_for
+    from drake_prosthesis.plant.prosthesis_hand import dimensions_for
 
     half = dimensions_for(params.hand_size).wrist_range / 2
     rolls = [normalize_time(d.times, params.wrist_sign * (d.wrist_rpy[:, 0] - d.wrist_rpy[0, 0]),
@@ -616,7 +617,7 @@ def build_grasp_database(demos, object_db=None, params: GraspDatabaseParams | No
     progress : show a progress bar
     source : extra metadata about the demonstrations (file, hash)
     """
-    from drake_prosthesis.grasp_db.objects_db import default_object_database
+    from drake_prosthesis.grasp_db.object_database import default_object_database
 
     params = params or GraspDatabaseParams()
     object_db = object_db or default_object_database()
@@ -675,7 +676,7 @@ def default_grasp_database() -> HumanGraspDatabase:
     """The shipped database, built from the synthetic demonstrations (not human data)."""
     global _DEFAULT
     if _DEFAULT is None:
-        from drake_prosthesis.grasp_db.objects_db import default_object_database
+        from drake_prosthesis.grasp_db.object_database import default_object_database
 
         _DEFAULT = HumanGraspDatabase.load(DEFAULT_PATH, default_object_database())
     return _DEFAULT
@@ -684,7 +685,7 @@ def default_grasp_database() -> HumanGraspDatabase:
 def load_grasp_database(path: str | Path | None = None, object_db=None) -> HumanGraspDatabase:
     """Load a database file (default: the shipped one), checked against ``object_db``
     (default: the shipped object database)."""
-    from drake_prosthesis.grasp_db.objects_db import default_object_database
+    from drake_prosthesis.grasp_db.object_database import default_object_database
 
     if path is None:
         return default_grasp_database()

@@ -1,11 +1,11 @@
 # Object database of the semi-autonomous control (thesis 5.3, 5.4.1): what the hand needs to
-# know about an object once it is recognised. Validated by drake_prosthesis.grasp_db.objects_db;
+# know about an object once it is recognised. Validated by drake_prosthesis.grasp_db.object_database;
 # a wrong entry is an error naming the object and the field.
 #
 # Per object:
 #   name         key used by the recogniser, the controllers and the human grasp database
 #   class        object class (what the recogniser reports; also used to group grasps)
-#   model        simulated model in drake_prosthesis.objects.OBJECTS (models/objects/<model>.sdf),
+#   model        simulated model in drake_prosthesis.plant.objects.OBJECTS (drake_prosthesis/models/objects/<model>.sdf),
 #                or null for an object we have demonstrations of but no model; shape, size and
 #                mass then come from this file (shape, grasp_diameter_m, height_m, mass_kg)
 #                instead of the model (one source of truth: never both)

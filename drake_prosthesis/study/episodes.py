@@ -2,7 +2,7 @@
 
 :func:`run_study_episode` translates a study episode spec (see
 :func:`drake_prosthesis.study.spec.plan_episodes`) into a
-:class:`drake_prosthesis.episode.EpisodeSpec`, runs it and keeps the metrics the analysis needs
+:class:`drake_prosthesis.simulation.episode.EpisodeSpec`, runs it and keeps the metrics the analysis needs
 plus each trial's details. All subjects are synthetic virtual subjects.
 
 The closed-loop episode draws subject ``index`` of ``seed`` from the population with the study's
@@ -22,7 +22,7 @@ _EPISODE_OPTIONS = ("distance_threshold_m", "csc_forearm_roll_deg", "top_wrist_g
 
 
 def to_episode_spec(spec: dict) -> dict:
-    """The :class:`drake_prosthesis.episode.EpisodeSpec` fields (a dict) of a study episode."""
+    """The :class:`drake_prosthesis.simulation.episode.EpisodeSpec` fields (a dict) of a study episode."""
     options = {"max_attempts": int(spec["max_attempts"]),
                "attempt_timeout_s": float(spec["timeout_s"]),
                "recognizer_accuracy": float(spec["recognizer_accuracy"])}
@@ -53,7 +53,7 @@ def run_study_episode(spec: dict) -> dict:
     Keys: ``METRIC_KEYS`` (grasp time from the start to the lift, of the successful trial;
     None if both trials failed) and ``trials`` (per-trial details without the logs).
     """
-    from drake_prosthesis.episode import run_episode
+    from drake_prosthesis.simulation.episode import run_episode
 
     report = run_episode(to_episode_spec(spec))
     out = {k: report.get(k) for k in METRIC_KEYS}
@@ -65,7 +65,7 @@ def run_study_episode(spec: dict) -> dict:
 def validate_study_episode(spec: dict) -> None:
     """Check one planned study episode as the episode itself would (option keys and ranges),
     before anything runs; raises UserError naming the episode and the key."""
-    from drake_prosthesis.episode import EpisodeSpec
+    from drake_prosthesis.simulation.episode import EpisodeSpec
 
     try:
         EpisodeSpec(**to_episode_spec(spec)).to_scenario()

@@ -52,7 +52,7 @@ THESIS_FIG_3_11 = {"power": (0.3, 0.5), "pinch": (0.05, 0.2)}
 
 POWER_GRASP_TYPES = ("cylindrical", "spherical", "disk")
 
-#: Simulated model (``drake_prosthesis.objects.OBJECTS``) of each demonstration object name.
+#: Simulated model (``drake_prosthesis.plant.objects.OBJECTS``) of each demonstration object name.
 SIM_MODEL_OF = {
     "band-aid package": "band_aid", "rusk box": "rusk", "green soup packet": "green_soup",
     "powdered sugar box": "powdered_sugar",
@@ -110,10 +110,10 @@ def hand_placement(model: str, grasp_type: str) -> dict:
     dict with approach (side | top), hand_yaw_deg, grasp_height_m (side) or top_clearance_m (top),
     rule (a short reason) and expected_failure (str or None)
     """
-    from drake_prosthesis.objects import get_object, support_distance
-    from drake_prosthesis.systems.hand_model import dimensions_for
+    from drake_prosthesis.plant.objects import get_object, support_distance
+    from drake_prosthesis.plant.prosthesis_hand import dimensions_for
 
-    from drake_prosthesis.objects import _part_volume
+    from drake_prosthesis.plant.objects import _part_volume
 
     spec = get_object(model)
     r_tip = dimensions_for("female").finger_radius
@@ -149,7 +149,7 @@ class EvaluationObject:
     ----------
     grasp_type : cylindrical | spherical | disk | pinch
     name : the object's name in the demonstration data
-    model : its simulated model in ``drake_prosthesis.objects.OBJECTS``
+    model : its simulated model in ``drake_prosthesis.plant.objects.OBJECTS``
     objects_set : "training" (static grasping study) or "novel" (thesis 5.2)
     also_in_training : a novel object that the (synthetic) training data also contains
     """
@@ -169,7 +169,7 @@ def evaluation_objects(grasp_types: Sequence[str] | None = None,
     UserError listing the known ones.
     """
     from drake_prosthesis.datasets.static_study import STATIC_OBJECTS
-    from drake_prosthesis.objects import OBJECTS
+    from drake_prosthesis.plant.objects import OBJECTS
     from drake_prosthesis.synergies.commands import NOVEL_OBJECTS_5_2
     from drake_prosthesis.synergies.prosthesis_mapping import PROSTHESIS_GRASP_TYPES
 
@@ -186,7 +186,7 @@ def evaluation_objects(grasp_types: Sequence[str] | None = None,
                 model = sim_model_name(name)
                 if model not in OBJECTS:
                     raise UserError(f"object {name!r} ({gt}) has no simulated model {model!r} in "
-                                    "drake_prosthesis.objects.OBJECTS")
+                                    "drake_prosthesis.plant.objects.OBJECTS")
                 rows.append(EvaluationObject(gt, name, model, kind,
                                              kind == "novel" and name in training))
     if objects:
@@ -273,7 +273,7 @@ def plan_grasps(model, objects: Iterable[EvaluationObject], config: GeneratedGra
     diameter_m, posture_rad (16,), thumb_motor, finger_motor (relative closure, thesis mapping),
     thumb_target, finger_target (commanded, with ``closure_margin``)
     """
-    from drake_prosthesis.objects import get_object
+    from drake_prosthesis.plant.objects import get_object
     from drake_prosthesis.synergies.prosthesis_mapping import PostureToMotorMapping
 
     mapping = mapping or PostureToMotorMapping()
@@ -303,7 +303,7 @@ def grasp_scenario(grasp: dict, config: GeneratedGraspConfig, place: dict | None
 
     ``place`` is the grasp's :func:`hand_placement` when the caller has it already.
     """
-    from drake_prosthesis.scenario import Scenario, validate_scenario
+    from drake_prosthesis.simulation.scenario import Scenario, validate_scenario
 
     if place is None:
         place = hand_placement(grasp["model"], grasp["grasp_type"])
@@ -343,7 +343,7 @@ def contacts_from_state(station, state: np.ndarray):
 
     Parameters
     ----------
-    station : the run's :class:`~drake_prosthesis.station.Station`
+    station : the run's :class:`~drake_prosthesis.simulation.station.Station`
     state : plant positions and velocities, shape (nq + nv,)
 
     Returns
@@ -411,8 +411,8 @@ def contacts_from_state(station, state: np.ndarray):
 
 def robust_epsilon_at(station, state: np.ndarray, config: GeneratedGraspConfig, rng) -> dict:
     """Nominal and robust epsilon (thesis 3.1.4) of the contacts of a plant state."""
-    from drake_prosthesis.grasp_quality import robust_epsilon
-    from drake_prosthesis.simulate import combined_friction
+    from drake_prosthesis.metrics.epsilon import robust_epsilon
+    from drake_prosthesis.simulation.run import combined_friction
 
     mu = combined_friction()
     points, normals, pivot, project = contacts_from_state(station, state)
@@ -433,7 +433,7 @@ def robust_epsilon_at(station, state: np.ndarray, config: GeneratedGraspConfig, 
 
 def execute_grasp(grasp: dict, config: GeneratedGraspConfig) -> dict:
     """Simulate one planned grasp with the 4-point protocol; its result row (JSON-ready)."""
-    from drake_prosthesis.simulate import run_scenario
+    from drake_prosthesis.simulation.run import run_scenario
 
     place = hand_placement(grasp["model"], grasp["grasp_type"])
     scenario = grasp_scenario(grasp, config, place)

@@ -7,7 +7,7 @@ with an object outside the study before each scheme, objects in a random order p
 (the same for all three schemes of that subject) and a second trial after a failed grasp.
 
 The schema is a tree of dataclasses loaded with Drake's ``yaml_load_typed`` (like
-:mod:`drake_prosthesis.scenario`); :func:`load_study_spec` turns every error into one line
+:mod:`drake_prosthesis.simulation.scenario`); :func:`load_study_spec` turns every error into one line
 naming the key. :func:`plan_episodes` expands a spec into the list of episode specs (plain,
 JSON-able dicts), the unit of work the executors distribute.
 """
@@ -112,7 +112,7 @@ def _subject_distribution_fields() -> dict:
 
 def _expand_objects(names: list[str]) -> list[str]:
     if names == ["study"]:
-        from drake_prosthesis.grasp_db.objects_db import default_object_database
+        from drake_prosthesis.grasp_db.object_database import default_object_database
 
         return [e.name for e in default_object_database().study_objects()]
     return list(names)
@@ -130,7 +130,7 @@ def validate_study_spec(s: StudySpec, allow_external_episode_function: bool = Fa
     ``allow_external_episode_function`` (the CLI's ``--allow-episode-function``): a study file
     should not be able to run arbitrary code by naming it.
     """
-    from drake_prosthesis.grasp_db.objects_db import default_object_database
+    from drake_prosthesis.grasp_db.object_database import default_object_database
 
     db = default_object_database()
     if not _NAME.match(s.name or ""):
@@ -256,7 +256,9 @@ def study_spec_from_dict(d: dict) -> StudySpec:
 
 
 def default_study_path() -> Path:
-    return Path(__file__).resolve().parents[2] / "diagrams" / "studies" / "default_study.yaml"
+    from drake_prosthesis.resources import diagrams_dir
+
+    return diagrams_dir() / "studies" / "default_study.yaml"
 
 
 # ---------------------------------------------------------------------------------- design
@@ -299,7 +301,7 @@ def scheme_orders(spec: StudySpec) -> list[list[str]]:
 
 def object_tasks(spec: StudySpec, subject: int) -> list[tuple[str, str]]:
     """(object, approach) tasks of one subject in their order (the same for every scheme)."""
-    from drake_prosthesis.grasp_db.objects_db import default_object_database
+    from drake_prosthesis.grasp_db.object_database import default_object_database
 
     db = default_object_database()
     objects = list(spec.objects)

@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from drake_prosthesis.errors import UserError
+from drake_prosthesis.resources import resolve_file
 
 
 def register_study(subparsers) -> argparse.ArgumentParser:
@@ -21,7 +22,7 @@ def register_study(subparsers) -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run (or resume) a study file",
                        description="Run the episodes of a study file, appending each result to "
                                    "OUT/episodes.jsonl as it finishes; re-running skips finished episodes.")
-    r.add_argument("spec", help="study YAML (e.g. diagrams/studies/default_study.yaml)")
+    r.add_argument("spec", help="study YAML, or the name of a bundled one (default_study, thesis_study)")
     r.add_argument("--out", help="results folder (default: out/study/<name>)")
     r.add_argument("--workers", type=int, default=None,
                    help="worker processes (default: all cores; 0: run in this process)")
@@ -62,7 +63,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from drake_prosthesis.study.runner import run_study
     from drake_prosthesis.study.spec import load_study_spec
 
-    spec = load_study_spec(args.spec, allow_external_episode_function=args.allow_episode_function)
+    spec = load_study_spec(resolve_file(args.spec, "study"), allow_external_episode_function=args.allow_episode_function)
     if args.workers is not None and args.workers < 0:
         raise UserError(f"--workers: must be >= 0, got {args.workers}")
     if not (args.episode_wall_timeout >= 0 and args.episode_wall_timeout < float("inf")):
@@ -106,7 +107,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 def cmd_plan(args: argparse.Namespace) -> int:
     from drake_prosthesis.study.spec import load_study_spec, plan_episodes
 
-    spec = load_study_spec(args.spec, allow_external_episode_function=args.allow_episode_function)
+    spec = load_study_spec(resolve_file(args.spec, "study"), allow_external_episode_function=args.allow_episode_function)
     plan = plan_episodes(spec)
     from drake_prosthesis.study.executors import resolve_episode_function
 

@@ -92,7 +92,7 @@ def _handover_frames(trials) -> Callable[[int], tuple] | None:
     is re-synthesised from its type and object with the datasets' hand model.
     """
     try:
-        from drake_prosthesis.datasets import hand_model
+        from drake_prosthesis.datasets import human_hand as hand_model
     except ImportError:
         return None
     cache: dict[int, tuple] = {}
@@ -107,7 +107,7 @@ def _handover_frames(trials) -> Callable[[int], tuple] | None:
         mu = getattr(tr, "friction", None)
         if posture is None:
             from drake_prosthesis.datasets.grasp_synthesis import HANDOVER_TYPES, synthesize_grasp
-            from drake_prosthesis.datasets.objects import get_object
+            from drake_prosthesis.datasets.study_objects import get_object
 
             try:
                 obj = get_object(_object_model_name(tr.object_name))

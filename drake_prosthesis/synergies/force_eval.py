@@ -4,7 +4,7 @@
   and as % of the maximum grasp force, per grasp type (Fig. 4.18);
 * :func:`final_force_epsilon` - Ferrari-Canny epsilon of a final force pattern f(T) applied at the
   human hand model's pad locations (Fig. 4.19), using
-  :func:`drake_prosthesis.grasp_quality.ferrari_canny_l1`;
+  :func:`drake_prosthesis.metrics.epsilon.ferrari_canny_l1`;
 * :func:`compare_epsilon` - generated vs demonstrated epsilon per grasp type.
 """
 
@@ -105,7 +105,7 @@ def final_force_epsilon(
     -------
     epsilon (0 when fewer than 2 pads are in contact or the grasp is not force closure).
     """
-    from drake_prosthesis.grasp_quality import ferrari_canny_l1
+    from drake_prosthesis.metrics.epsilon import ferrari_canny_l1
 
     f = np.asarray(final_forces, dtype=float)
     pos = np.asarray(pad_positions, dtype=float)

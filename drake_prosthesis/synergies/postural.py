@@ -29,6 +29,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from drake_prosthesis.errors import UserError
+from drake_prosthesis.resources import data_dir
 
 #: Loss weights of the threefold loss (thesis 3.1.1): reconstruction, same-type, different-type.
 LOSS_WEIGHTS = {"alpha": 1.0, "beta": 0.5, "gamma": -0.15}
@@ -630,7 +631,7 @@ def cross_validate(make_model: Callable[[], object], X, grasp_type, size=None,
 
 def default_model_path() -> Path:
     """Directory of the postural synergy model shipped with the package."""
-    return Path(__file__).resolve().parent.parent / "data" / "postural_model"
+    return data_dir() / "postural_model"
 
 
 def load_default_model() -> SynergyAutoencoder:

@@ -146,21 +146,21 @@ def object_labels(plant, instances: dict) -> dict[int, str]:
 class ViewRenderer:
     """Offline renders of the palm camera around objects (for training and testing recognizers).
 
-    The objects (SDF files of ``models/objects``) are welded far apart on a large grey table; a
+    The objects (SDF files of ``drake_prosthesis/models/objects``) are welded far apart on a large grey table; a
     free camera body is placed with :meth:`render`.
 
     Parameters
     ----------
     object_names : list of str
-        Objects of ``drake_prosthesis.objects``.
+        Objects of ``drake_prosthesis.plant.objects``.
     params : PalmCameraParams, optional
     spacing_m : float
         Distance between objects (more than the camera's far plane).
     """
 
     def __init__(self, object_names: list[str], params: PalmCameraParams | None = None, spacing_m: float = 4.0):
-        from drake_prosthesis.objects import get_object
-        from drake_prosthesis.systems.hand_model import models_dir
+        from drake_prosthesis.plant.objects import get_object
+        from drake_prosthesis.resources import models_dir
 
         self.params = p = params or PalmCameraParams()
         self.names = list(object_names)

@@ -6,7 +6,7 @@ import numpy as np
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem
 
-from drake_prosthesis.systems.hand_model import FINGERS
+from drake_prosthesis.plant.prosthesis_hand import FINGERS
 
 DIGIT_NAMES = ("thumb",) + FINGERS + ("palm",)
 

@@ -2,7 +2,7 @@
 
 At a low periodic rate the system collects the contacts between the hand's bodies and the object
 body, expresses them in the object frame relative to the object's centre of mass, and evaluates
-:func:`drake_prosthesis.grasp_quality.ferrari_canny_l1` (thesis 3.1.4 / 4.3.4 use this metric).
+:func:`drake_prosthesis.metrics.epsilon.ferrari_canny_l1` (thesis 3.1.4 / 4.3.4 use this metric).
 
 * Point contact: one contact per point pair, at ``contact_point()`` with the geometric normal
   ``point_pair().nhat_BA_W`` turned to point into the object.
@@ -27,7 +27,7 @@ from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, ModelInstanceIndex, RigidBody
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
-from drake_prosthesis.grasp_quality import ferrari_canny_l1, warm_up
+from drake_prosthesis.metrics.epsilon import ferrari_canny_l1, warm_up
 
 __all__ = ["GraspQualityParams", "GraspQuality"]
 

@@ -31,6 +31,8 @@ from pydrake.common.value import Value
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 from pydrake.systems.sensors import ImageLabel16I, ImageRgba8U
 
+from drake_prosthesis.resources import data_dir
+
 UNKNOWN = -1
 FORMAT_VERSION = 1
 
@@ -42,7 +44,7 @@ DEFAULT_CLASSES = ("tomato_soup_can", "potted_meat_can", "mustard_bottle", "bana
 
 def shipped_weights_path() -> Path:
     """Path of the shipped CNN weights."""
-    return Path(__file__).resolve().parent.parent / "data" / "recognizer" / "palm_cnn.pt"
+    return data_dir() / "recognizer" / "palm_cnn.pt"
 
 
 @dataclass

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.primitives import AffineSystem, MatrixGain
 
-from drake_prosthesis.systems.hand_model import FINGERS, HandDimensions
+from drake_prosthesis.plant.prosthesis_hand import FINGERS, HandDimensions
 from drake_prosthesis.systems.motor_control import MotorParams
 
 MOTOR_NAMES = ("thumb", "fingers", "wrist")

@@ -19,7 +19,7 @@ from pydrake.multibody.plant import (AddMultibodyPlantSceneGraph, CoulombFrictio
 from pydrake.multibody.tree import FixedOffsetFrame, PrismaticJoint, SpatialInertia
 from pydrake.systems.framework import Context, DiagramBuilder, DiscreteValues, LeafSystem
 
-from drake_prosthesis.systems.forearm import MOUNT_JOINTS, add_forearm_mount
+from drake_prosthesis.plant.forearm import MOUNT_JOINTS, add_forearm_mount
 
 
 
@@ -52,7 +52,7 @@ def add_forearm_rig(builder: DiagramBuilder, time_step: float = 0.001,
                     objects: dict | None = None, palm_size=(0.09, 0.075, 0.028)) -> ForearmRig:
     """Add a plant with a palm box on the station's forearm mount, and optional fixed objects.
 
-    The mount is :func:`drake_prosthesis.systems.forearm.add_forearm_mount` (joints x, y, z,
+    The mount is :func:`drake_prosthesis.plant.forearm.add_forearm_mount` (joints x, y, z,
     yaw, pitch, roll; ``R_WP = Rz(yaw) Ry(pitch) Rx(roll)``); the palm body ``"palm"`` is welded
     to its last link like the hand's shaft, so its frame is the hand model's palm frame (+x
     distal, +z volar). Roll = pi is a level hand with the palm facing down (top grasp).

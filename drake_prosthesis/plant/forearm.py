@@ -1,0 +1,191 @@
+"""The forearm mount and the scripted forearm motion of the simulation core.
+
+The hand's shaft is carried by a position-controlled 6-DoF mount (the user's arm): prismatic
+x, y, z then revolute yaw (z), pitch (y), roll (x), the roll axis being the forearm's long axis.
+Its joints have PD gains, so Drake's SAP solver applies them implicitly from the plant's desired
+state input (12: the 6 positions then their rates). The scripted motion here is what the
+simulation core uses; the closed-loop virtual user produces the same 12-D signal.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.tree import (
+    PdControllerGains,
+    PrismaticJoint,
+    RevoluteJoint,
+    SpatialInertia,
+    UnitInertia,
+)
+from pydrake.trajectories import PiecewisePolynomial
+
+MOUNT_JOINTS = ("mount_x", "mount_y", "mount_z", "mount_yaw", "mount_pitch", "mount_roll")
+
+
+@dataclass(frozen=True)
+class MountGains:
+    """PD gains of the mount: stiff enough that the arm's sag under hand + object is < 1 mm."""
+
+    kp_linear: float = 2.0e4  # N/m
+    kd_linear: float = 300.0  # N s/m
+    kp_angular: float = 300.0  # N m/rad
+    kd_angular: float = 6.0  # N m s/rad
+
+
+def add_forearm_mount(plant, gains: MountGains = MountGains()):
+    """Add the mount model instance ``forearm_mount``; returns (instance, last_body).
+
+    Weld the hand's ``shaft`` to the returned body. Gravity is off for the mount's own links
+    (the arm holds itself); the hand and object weights load the mount's PD joints.
+    """
+    inst = plant.AddModelInstance("forearm_mount")
+    inertia = SpatialInertia(0.05, [0, 0, 0], UnitInertia.SolidSphere(0.01))
+    parent = plant.world_body()
+    axes = [
+        ("mount_x", PrismaticJoint, [1, 0, 0]),
+        ("mount_y", PrismaticJoint, [0, 1, 0]),
+        ("mount_z", PrismaticJoint, [0, 0, 1]),
+        ("mount_yaw", RevoluteJoint, [0, 0, 1]),
+        ("mount_pitch", RevoluteJoint, [0, 1, 0]),
+        ("mount_roll", RevoluteJoint, [1, 0, 0]),
+    ]
+    for name, cls, axis in axes:
+        body = plant.AddRigidBody(name.replace("mount_", "mount_link_"), inst, inertia)
+        joint = plant.AddJoint(cls(name, parent.body_frame(), body.body_frame(), axis))
+        act = plant.AddJointActuator(name, joint)
+        linear = cls is PrismaticJoint
+        act.set_controller_gains(
+            PdControllerGains(
+                p=gains.kp_linear if linear else gains.kp_angular,
+                d=gains.kd_linear if linear else gains.kd_angular,
+            )
+        )
+        parent = body
+    plant.set_gravity_enabled(inst, False)
+    return inst, parent
+
+
+def _min_jerk(s: np.ndarray) -> np.ndarray:
+    return 10 * s**3 - 15 * s**4 + 6 * s**5
+
+
+@dataclass
+class ForearmPlan:
+    """A scripted forearm trajectory and the times of its phases (s)."""
+
+    trajectory: PiecewisePolynomial
+    """Mount joint positions (6,) over time; use output_derivative_order=1 for the 12-D state."""
+    phases: dict
+    grasp_pose: RigidTransform
+    """World pose of the palm frame at the grasp."""
+
+
+def default_top_clearance(spec) -> float:
+    """Palm height above the object's top for a top grasp, m: 5 mm on spheres (the surface falls
+    away under the fingers), 30 mm elsewhere (the fingers must clear a flat top's rim)."""
+    return 0.005 if spec.shape == "sphere" else 0.03
+
+
+def palm_grasp_pose(approach: str, obj_center, obj_yaw: float, spec, dims, clearance: float,
+                    grasp_height: float | None, top_clearance: float | None = None,
+                    hand_yaw: float = 0.0) -> RigidTransform:
+    """World pose of the palm so that ``grasp_center`` faces the object at the grasp.
+
+    ``hand_yaw`` (rad) turns the hand about the vertical relative to the object (e.g. pi/2 for a
+    top grasp across a banana lying on the table). Side grasps stop the palm ``clearance`` from
+    the object's surface along the palm normal, whatever the object's shape and orientation.
+    """
+    from drake_prosthesis.plant.objects import support_distance
+
+    g = np.array(dims.grasp_center())  # the SDF's grasp_center frame, in the palm frame
+    Rz = RotationMatrix.MakeZRotation(obj_yaw + hand_yaw)
+    R_WO = RotationMatrix.MakeZRotation(obj_yaw)
+    center = np.asarray(obj_center, dtype=float)
+    if approach == "side":
+        # palm normal (+z_P) along +y_W, fingers along +x_W, thumb (-y_P) up.
+        R = Rz @ RotationMatrix.MakeXRotation(-math.pi / 2)
+        h = spec.height
+        zg = grasp_height if grasp_height is not None else min(0.6 * h, h - 0.035)
+        target = center + np.array([0, 0, zg - h / 2])
+        normal_W = R.col(2)
+        depth = support_distance(spec, R_WO.inverse().multiply(-normal_W)) + clearance
+    else:
+        # palm facing down, fingers along +x_W.
+        R = Rz @ RotationMatrix.MakeXRotation(math.pi)
+        target = center + np.array([0, 0, spec.height / 2])
+        depth = default_top_clearance(spec) if top_clearance is None else top_clearance
+    p_palm = target - R.multiply(g + np.array([0, 0, depth]))
+    return RigidTransform(R, p_palm)
+
+
+def mount_positions(X_WS: RigidTransform) -> np.ndarray:
+    """Mount joint positions (x, y, z, yaw, pitch, roll) putting the shaft at ``X_WS``."""
+    rpy = RollPitchYaw(X_WS.rotation())
+    return np.array([*X_WS.translation(), rpy.yaw_angle(), rpy.pitch_angle(), rpy.roll_angle()])
+
+
+def scripted_forearm(script, placement, spec, dims, dt: float = 0.01) -> ForearmPlan:
+    """Reach - wait - lift - hold - rotate - hold, minimum-jerk segments, sampled every ``dt``."""
+    yaw = math.radians(placement.yaw_deg)
+    center = np.array([placement.x, placement.y, spec.height / 2])
+    X_WP = palm_grasp_pose(script.approach, center, yaw, spec, dims, script.clearance, script.grasp_height,
+                           script.top_clearance, math.radians(script.hand_yaw_deg))
+    q_grasp = mount_positions(X_WP)  # wrist at 0: the shaft frame equals the palm frame
+    normal = X_WP.rotation().col(2)
+    q_start = q_grasp.copy()
+    q_start[:3] -= script.standoff * normal
+    q_lift = q_grasp.copy()
+    q_lift[2] += script.lift_height
+    q_rot = q_lift.copy()
+    # critical direction: a side grasp turns the palm down, a top grasp turns it sideways
+    # (the same sense of roll for both).
+    q_rot[5] -= math.radians(script.rotate_angle_deg)
+
+    t = 0.0
+    knots = [(t, q_start)]
+    phases = {}
+
+    def hold(duration, q):
+        nonlocal t
+        t += duration
+        knots.append((t, q))
+
+    segments = []
+
+    def move(duration, q0, q1):
+        nonlocal t
+        segments.append((t, duration, q0, q1))
+        t += duration
+        knots.append((t, q1))
+
+    hold(script.start_delay, q_start)
+    phases["reach_start"] = t
+    move(script.reach_duration, q_start, q_grasp)
+    phases["reach_end"] = t
+    hold(script.close_duration, q_grasp)
+    phases["lift_start"] = t
+    move(script.lift_duration, q_grasp, q_lift)
+    phases["lift_end"] = t
+    hold(script.hold_duration, q_lift)
+    phases["hold_end"] = t
+    phases["rotate_start"] = t
+    move(script.rotate_duration, q_lift, q_rot)
+    phases["rotate_end"] = t
+    hold(script.hold_after_rotate, q_rot)
+    phases["end"] = t
+
+    times = np.arange(0.0, t + dt / 2, dt)
+    Q = np.zeros((6, len(times)))
+    for k, tk in enumerate(times):
+        q = q_start
+        for (t0, d, q0, q1) in segments:
+            if tk >= t0:
+                s = 1.0 if d <= 0 else min(max((tk - t0) / d, 0.0), 1.0)
+                q = q0 + (q1 - q0) * _min_jerk(np.array(s))
+        Q[:, k] = q
+    traj = PiecewisePolynomial.CubicShapePreserving(times, Q, zero_end_point_derivatives=True)
+    return ForearmPlan(traj, phases, X_WP)

@@ -1,0 +1,530 @@
+"""Closed-loop grasp episodes: virtual user + sensors + controller + hand + object (thesis 5.4.2).
+
+One episode is one (virtual subject, object, approach, control scheme) as the thesis' user
+study ran it: the subject grasps the object, lifts it, holds it, rotates it 90 deg and holds it
+again (the 4-point protocol of thesis 5.2); a failed grasp gets a second trial. The diagram:
+
+    VirtualUser --activation--> EmgSource -> EmgDecoder --commands/active--+
+        | forearm                                                          v
+        v                          Imu -> OrientationEstimator, GestureDetector -> Controller
+     station (hand, object, table) --> DistanceSensor (palm ToF) ------------>  SAC / SAP FSM
+        ^    ^                     --> PalmCamera -> ConfusionMatrixRecognizer ->   or CSC
+        |    +-- hand_command, effort <- SynergyTrajectorySource <- grasp index/command
+        +---- display (state, suggested object, approach, message) -> VirtualUser
+
+:func:`run_episode` takes a picklable :class:`EpisodeSpec` (or its dict) and returns a
+JSON-ready dict, deterministic for a given spec (every random number is seeded from it), so a
+study runner can farm episodes out to processes. :func:`run_scenario_episode` is what
+``drake-prosthesis simulate`` calls for a scenario with an ``episode`` section.
+
+All results are from **synthetic** virtual subjects, not the thesis' participants.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+
+from drake_prosthesis.plant.objects import get_object
+from drake_prosthesis.simulation.scenario import (EpisodeConfig, ForearmScript, ObjectPlacement, Scenario,
+                                       scenario_to_dict, validate_scenario)
+from drake_prosthesis.simulation.run import _relative_poses, set_station_state
+from drake_prosthesis.simulation.station import Station, build_station
+from drake_prosthesis.systems import camera, distance, emg, imu
+from drake_prosthesis.metrics.assessment import assess_grasp
+from drake_prosthesis.plant.forearm import mount_positions, palm_grasp_pose
+from drake_prosthesis.systems.recognizer import DEFAULT_CLASSES, ConfusionMatrixRecognizer, RecognizerParams
+from drake_prosthesis.systems.semi_autonomous import (APPROACH_NAMES, SacMessage, SacState,
+                                                      SemiAutonomousController, SemiAutonomousParams)
+from drake_prosthesis.systems.sequential_control import SequentialControlParams, SequentialController
+from drake_prosthesis.systems.trajectory_source import SynergyTrajectorySource
+from drake_prosthesis.systems.virtual_user import (SubjectParams, VirtualUser, VirtualUserTask,
+                                                   subject_distribution)
+
+LIFT_DETECT_M = 0.02
+"""The object counts as lifted (end of the grasp time) once it is this far above its rest."""
+START_BACKOFF_M = 0.2
+"""The user's hand starts this far back from the grasp pose along the palm normal (and 5 cm up)."""
+
+
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class EpisodeSpec:
+    """What one episode is; plain data (picklable, JSON-able).
+
+    Attributes
+    ----------
+    scheme : str
+        ``"sac"``, ``"sap"`` or ``"csc"``.
+    object : str
+        An object of ``drake_prosthesis.plant.objects.OBJECTS`` with grasps in the grasp database.
+    approach : str
+        ``"side"`` or ``"top"``.
+    subject, subject_seed, subject_index
+        See :class:`~drake_prosthesis.simulation.scenario.EpisodeConfig`.
+    seed : int
+        Seed of the sensors' noise and the recognizer (the subject has its own).
+    contact_mode, hand_size : str
+        As in the scenario.
+    time_step : float or None
+        Plant step, s (None: the contact mode's default).
+    options : dict
+        Further :class:`EpisodeConfig` fields (e.g. ``recognizer_accuracy``, ``max_attempts``)
+        and ``hold_duration`` / ``lift_height`` of the protocol.
+    """
+
+    scheme: str = "sac"
+    object: str = "tomato_soup_can"
+    approach: str = "side"
+    subject: str = "typical"
+    subject_seed: int = 0
+    subject_index: int = 0
+    seed: int = 0
+    contact_mode: str = "fast"
+    hand_size: str = "female"
+    time_step: float | None = None
+    options: dict = field(default_factory=dict)
+
+    def to_scenario(self) -> Scenario:
+        """The scenario (validated) that runs this episode."""
+        opts = dict(self.options)
+        forearm = ForearmScript(approach=self.approach)
+        for key in ("hold_duration", "lift_height", "rotate_angle_deg", "clearance", "grasp_height"):
+            if key in opts:
+                setattr(forearm, key, opts.pop(key))
+        forearm.hold_after_rotate = forearm.hold_duration
+        known = {f.name for f in dataclasses.fields(EpisodeConfig)}
+        bad = set(opts) - known
+        if bad:
+            from drake_prosthesis.errors import UserError
+            raise UserError(f"EpisodeSpec.options: unknown keys {sorted(bad)}; known: {sorted(known)}")
+        ep = EpisodeConfig(scheme=self.scheme, approach=self.approach, subject=self.subject,
+                           subject_seed=self.subject_seed, subject_index=self.subject_index, **opts)
+        s = Scenario(hand_size=self.hand_size, object=ObjectPlacement(name=self.object),
+                     contact_mode=self.contact_mode, time_step=self.time_step, forearm=forearm,
+                     seed=self.seed, episode=ep)
+        return validate_scenario(s)
+
+
+def subject_for(ep: EpisodeConfig) -> SubjectParams:
+    """The virtual subject of an episode config."""
+    if ep.subject == "typical":
+        return SubjectParams(unintended_contractions_per_min=0.0,
+                             seed=int(np.random.default_rng([ep.subject_seed, ep.subject_index]).integers(2**31 - 1)))
+    return subject_distribution(ep.subject_distribution).sample(
+        ep.subject_seed, ep.subject_index + 1)[ep.subject_index]
+
+
+
+
+def prosthesis_grasp_database(grasp_db, top_wrist_gain: float, side_wrist_gain: float):
+    """The grasp database with each approach's wrist motion scaled (see docs/control.md).
+
+    The virtual user (like the study's subjects, thesis 5.4.1) holds the hand in the approach
+    orientation when the suggestion is made -- level, palm down, for a top grasp -- and the
+    trajectory source's roll compensation then keeps that orientation. The demonstrated top-grasp
+    wrist motion (~80 deg of pronation from a neutral start) would turn the palm away from the
+    object, so it is scaled by ``top_wrist_gain`` (default 0).
+    """
+    from drake_prosthesis.grasp_db import HumanGraspDatabase
+
+    gains = {"top": top_wrist_gain, "side": side_wrist_gain}
+    if gains == {"top": 1.0, "side": 1.0}:
+        return grasp_db
+    grasps = [dataclasses.replace(g, wrist=np.asarray(g.wrist) * gains[g.approach]) for g in grasp_db]
+    return HumanGraspDatabase(grasps, dict(grasp_db.metadata, wrist_gains=gains))
+
+
+@dataclass
+class EpisodeDiagram:
+    diagram: object
+    station: Station
+    user: VirtualUser
+    controller: object
+    decoder: object
+    loggers: dict
+    grasp_q: np.ndarray
+    start_q: np.ndarray
+    class_names: list
+
+
+def _grasp_poses(scenario: Scenario, station: Station):
+    ep, spec, o = scenario.episode, get_object(scenario.object.name), scenario.object
+    center = np.array([o.x, o.y, spec.height / 2])
+    X = palm_grasp_pose(ep.approach, center, math.radians(o.yaw_deg), spec, station.dims,
+                        scenario.forearm.clearance, scenario.forearm.grasp_height,
+                        scenario.forearm.top_clearance, math.radians(scenario.forearm.hand_yaw_deg))
+    grasp_q = mount_positions(X)
+    start_q = grasp_q.copy()
+    start_q[:3] -= START_BACKOFF_M * X.rotation().col(2)
+    start_q[2] += 0.05
+    return grasp_q, start_q
+
+
+def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
+                          grasp_db=None, object_db=None) -> EpisodeDiagram:
+    """The closed-loop diagram of ``scenario.episode`` for trial ``attempt`` (0-based)."""
+    from drake_prosthesis.grasp_db import default_grasp_database, default_object_database
+
+    ep = scenario.episode
+    if ep is None:
+        raise ValueError("build_episode_diagram needs a scenario with an episode section")
+    grasp_db = grasp_db or default_grasp_database()
+    object_db = object_db or default_object_database()
+    name = scenario.object.name
+    if not grasp_db.approaches(name):
+        from drake_prosthesis.errors import UserError
+        raise UserError(f"object.name: {name!r} has no grasp in the grasp database; "
+                        f"objects with grasps: {', '.join(grasp_db.objects())}")
+    seed = int(scenario.seed) * 1000 + attempt
+    station = build_station(scenario, meshcat=meshcat)
+    plant, hand = station.plant, station.hand
+    grasp_q, start_q = _grasp_poses(scenario, station)
+    scheme = ep.scheme.upper()
+    wrist_s, wrist_ch, off = 0.0, "extensor", 0.0
+    csc_params = SequentialControlParams(
+        travel_turns=(station.motors["thumb"].travel_turns, station.motors["fingers"].travel_turns))
+    if scheme == "CSC" and ep.csc_forearm_roll_deg != 0.0:
+        off = math.radians(ep.csc_forearm_roll_deg)
+        grasp_q[5] += off
+        start_q[5] += off
+        wrist_s = abs(off) / csc_params.wrist_speed
+        # the wrist must turn by -off: extensor if its sign is that of -off
+        wrist_ch = "extensor" if np.sign(-off) == csc_params.extensor_wrist_sign else "flexor"
+    classes = list(DEFAULT_CLASSES) + ([name] if name not in DEFAULT_CLASSES else [])
+    subj = subject_for(ep)
+    if attempt:
+        subj = dataclasses.replace(subj, seed=subj.seed + 7919 * attempt)
+    f = scenario.forearm
+    task = VirtualUserTask(scheme=scheme, start_q=tuple(start_q), grasp_q=tuple(grasp_q),
+                           lift_height_m=f.lift_height, rotate_deg=f.rotate_angle_deg,
+                           hold_s=f.hold_duration, trigger="flexor", csc_wrist_rotation_s=wrist_s,
+                           csc_wrist_channel=wrist_ch, forearm_roll_offset_rad=off,
+                           object_class=classes.index(name) if scheme != "CSC" else -1)
+
+    b = DiagramBuilder()
+    st = b.AddSystem(station.diagram)
+    user = b.AddNamedSystem("virtual_user", VirtualUser(task, subj, horizon_s=ep.attempt_timeout_s + 5))
+    b.Connect(user.GetOutputPort("forearm_desired_state"), st.GetInputPort("forearm_desired_state"))
+    src_params = user.emg_source_params()
+    calibration = emg.run_calibration_protocol(emg.EmgSource(src_params))
+    esrc, dec = emg.add_emg(b, src_params, emg.EmgDecoderParams(calibration=calibration))
+    b.Connect(user.GetOutputPort("muscle_activation"), esrc.GetInputPort("muscle_activation"))
+
+    sensor = imu.add_imu(b, plant, plant.GetFrameByName("imu", hand),
+                         imu.ImuParams(anti_alias_period_s=scenario.step, seed=seed), source=st)
+    est, ges = imu.add_imu_gestures(b, sensor.GetOutputPort("measurement"))
+    # the forearm's roll, not the palm's: remove the wrist angle (plant state -> wrist q)
+    wrist = plant.GetJointByName("wrist", hand)
+    sel = np.zeros((1, plant.num_positions() + plant.num_velocities()))
+    sel[0, wrist.position_start()] = 1.0
+    wsel = b.AddNamedSystem("wrist_angle", MatrixGain(sel))
+    b.Connect(st.GetOutputPort("plant_state"), wsel.get_input_port())
+    b.Connect(wsel.get_output_port(), est.GetInputPort("wrist_angle"))
+
+    loggers = {}
+    period = 1.0 / scenario.outputs.log_rate
+    if scheme in ("SAC", "SAP"):
+        query = st.GetOutputPort("query_object")
+        tof = distance.add_distance_sensor(b, plant, station.scene_graph, plant.GetFrameByName("tof_sensor", hand),
+                                           distance.DistanceSensorParams(seed=seed), query_port=query)
+        cam = camera.add_palm_camera(b, plant, station.scene_graph, plant.GetFrameByName("palm_camera", hand),
+                                     query_port=query)
+        labels = {k: name for k in camera.object_labels(plant, {name: station.object_instance})}
+        rec = b.AddNamedSystem("recognizer", ConfusionMatrixRecognizer(
+            classes, labels, confusion=ep.recognizer_accuracy, params=RecognizerParams(), seed=seed))
+        for port in ("color_image", "label_image", "capture_count"):
+            b.Connect(cam.GetOutputPort(port), rec.GetInputPort(port))
+        pdb = prosthesis_grasp_database(grasp_db, ep.top_wrist_gain, ep.side_wrist_gain)
+        ctrl = b.AddNamedSystem("controller", SemiAutonomousController(
+            pdb, object_db, classes, SemiAutonomousParams(scheme=scheme, distance_threshold_m=ep.distance_threshold_m)))
+        traj = b.AddNamedSystem("trajectory_source", SynergyTrajectorySource(pdb, object_db))
+        b.Connect(rec.GetOutputPort("object_class"), ctrl.GetInputPort("object_class"))
+        b.Connect(rec.GetOutputPort("recognition_count"), ctrl.GetInputPort("recognition_count"))
+        b.Connect(ges.GetOutputPort("approach"), ctrl.GetInputPort("approach"))
+        b.Connect(ges.GetOutputPort("shake_count"), ctrl.GetInputPort("shake_count"))
+        b.Connect(tof.GetOutputPort("distance"), ctrl.GetInputPort("distance"))
+        b.Connect(tof.GetOutputPort("status"), ctrl.GetInputPort("distance_status"))
+        b.Connect(traj.GetOutputPort("phase"), ctrl.GetInputPort("trajectory_phase"))
+        b.Connect(ctrl.GetOutputPort("capture_request"), cam.GetInputPort("capture_request"))
+        for port in ("grasp_index", "command", "closing_rate"):
+            b.Connect(ctrl.GetOutputPort(port), traj.GetInputPort(port))
+        roll = b.AddNamedSystem("forearm_roll", MatrixGain(np.array([[1.0, 0.0]])))
+        b.Connect(est.GetOutputPort("roll_pitch"), roll.get_input_port())
+        b.Connect(roll.get_output_port(), traj.GetInputPort("forearm_roll"))
+        hand_source = traj
+        loggers["distance"] = LogVectorOutput(tof.GetOutputPort("distance"), b, 1 / 30.0)
+        loggers["distance_status"] = LogVectorOutput(tof.GetOutputPort("status"), b, 1 / 30.0)
+    else:
+        ctrl = b.AddNamedSystem("controller", SequentialController(csc_params))
+        b.Connect(st.GetOutputPort("motor_state"), ctrl.GetInputPort("motor_state"))
+        hand_source = ctrl
+        loggers["mode"] = LogVectorOutput(ctrl.GetOutputPort("mode"), b, 0.02)
+    # every scheme: EMG commands in, hand command out, the hand's display back to the user
+    b.Connect(dec.GetOutputPort("command_counts"), ctrl.GetInputPort("command_counts"))
+    b.Connect(dec.GetOutputPort("active"), ctrl.GetInputPort("emg_active"))
+    b.Connect(hand_source.GetOutputPort("hand_command"), st.GetInputPort("hand_command"))
+    b.Connect(hand_source.GetOutputPort("effort_limit"), st.GetInputPort("motor_effort_limit"))
+    b.Connect(ctrl.GetOutputPort("display"), user.GetInputPort("display"))
+    loggers["display"] = LogVectorOutput(ctrl.GetOutputPort("display"), b, 0.02)
+    loggers["state"] = LogVectorOutput(st.GetOutputPort("plant_state"), b, period)
+    loggers["motor"] = LogVectorOutput(st.GetOutputPort("motor_state"), b, period)
+    loggers["action"] = LogVectorOutput(user.GetOutputPort("action_index"), b, 0.01)
+    loggers["activation"] = LogVectorOutput(user.GetOutputPort("muscle_activation"), b, 0.01)
+    loggers["emg_envelope"] = LogVectorOutput(dec.GetOutputPort("envelope_normalized"), b, 0.01)
+    loggers["emg_faults"] = LogVectorOutput(dec.GetOutputPort("fault_flags"), b, 0.01)
+    loggers["imu"] = LogVectorOutput(sensor.GetOutputPort("measurement"), b, 0.01)
+    diagram = b.Build()
+    diagram.set_name(f"episode_{ep.scheme}_{name}_{ep.approach}")
+    return EpisodeDiagram(diagram, station, user, ctrl, dec, loggers, grasp_q, start_q, classes)
+
+
+def _action_times(user: VirtualUser, times: np.ndarray, idx: np.ndarray) -> dict:
+    """Start time of each labelled action of the user's script (first entry)."""
+    out = {}
+    for i, nm in enumerate(user.action_names):
+        hit = np.flatnonzero(idx == i)
+        if hit.size:
+            out.setdefault(nm, float(times[hit[0]]))
+    done = np.flatnonzero(idx < 0)
+    if done.size:
+        out["done"] = float(times[done[0]])
+    return out
+
+
+def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bool = False,
+                grasp_db=None, object_db=None) -> tuple[dict, dict]:
+    """Simulate one trial; returns (metrics dict, logs dict)."""
+    ep = scenario.episode
+    wall0 = time.perf_counter()
+    ed = build_episode_diagram(scenario, attempt, meshcat, grasp_db, object_db)
+    sim = Simulator(ed.diagram)
+    ctx = sim.get_mutable_context()
+    set_station_state(ed.station, scenario, ctx, ed.start_q)
+    sim.Initialize()
+    build_s = time.perf_counter() - wall0
+    user_ctx = ed.user.GetMyContextFromRoot(ctx)
+    idx_port = ed.user.GetOutputPort("action_index")
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=round(ep.attempt_timeout_s, 1), unit="sim s", desc=f"attempt {attempt + 1}", leave=False,
+                   bar_format="{desc}: {n:.1f} sim s [{elapsed}]")
+    t, timed_out = 0.0, True
+    while t < ep.attempt_timeout_s - 1e-9:
+        t = min(t + 0.25, ep.attempt_timeout_s)
+        sim.AdvanceTo(t)
+        if bar is not None:
+            bar.n = round(t, 2)
+            bar.refresh()
+        if idx_port.Eval(user_ctx)[0] < 0:  # the user finished the protocol
+            timed_out = False
+            break
+    if bar is not None:
+        bar.close()
+    sim_wall = time.perf_counter() - wall0 - build_s
+
+    logs = {k: v.FindLog(sim.get_context()) for k, v in ed.loggers.items()}
+    times = logs["state"].sample_times()
+    X_PO, z = _relative_poses(ed.station, logs["state"].data())
+    acts = _action_times(ed.user, logs["action"].sample_times(), logs["action"].data()[0])
+    end = float(times[-1])
+    phases = {"lift_start": acts.get("move:lift", end), "hold_end": acts.get("move:rotate", end),
+              "rotate_start": acts.get("move:rotate", end), "end": acts.get("done", end)}
+    assessment = assess_grasp(times, X_PO, z, phases, scenario.forearm.lift_height)
+    dc = ed.decoder.GetMyContextFromRoot(sim.get_context())
+    counts = ed.decoder.GetOutputPort("command_counts").Eval(dc)
+    iemg = ed.decoder.GetOutputPort("integrated_emg").Eval(dc)
+    z0 = z[0]
+    lifted = np.flatnonzero(z - z0 > LIFT_DETECT_M)
+    success = bool(assessment.grasped_and_lifted and assessment.stays_in_hand) and not timed_out
+    out = {
+        "attempt": attempt + 1,
+        "success": success,
+        "score": assessment.score,
+        "assessment": assessment.to_dict(),
+        "grasp_time_s": float(times[lifted[0]]) if lifted.size else None,
+        "emg_commands": int(round(float(np.sum(counts)))),
+        "emg_command_counts": {"flexor_pulses": int(counts[0]), "extensor_pulses": int(counts[1]),
+                               "co_contractions": int(counts[2])},
+        "integrated_emg_mVs": float(np.sum(iemg) * 1e3),
+        "integrated_emg_per_channel_mVs": [float(v * 1e3) for v in iemg],
+        "timed_out": timed_out,
+        "user_actions_s": acts,
+        "sim_time_s": float(sim.get_context().get_time()),
+        "wall_time_s": float(time.perf_counter() - wall0),
+        "build_time_s": float(build_s),
+        "real_time_factor": float(sim.get_context().get_time() / sim_wall) if sim_wall > 0 else float("inf"),
+    }
+    out["faults"] = _fault_summary(logs)
+    if ep.scheme in ("sac", "sap"):
+        m = ed.controller.memory(sim.get_context())
+        obj, appr = (ed.controller.candidates[m.candidate], APPROACH_NAMES[m.approach]) \
+            if m.candidate >= 0 and m.approach >= 0 else (None, None)
+        out["controller"] = {
+            "states": [[tt, SacState(s).name] for tt, s in m.history],
+            "final_state": SacState(m.state).name, "message": SacMessage(m.message).name,
+            "state_durations_s": _state_durations(m.history, out["sim_time_s"]),
+            "object_lost_at_s": m.object_lost_at if m.object_lost_at >= 0 else None,
+            "executed_object": obj, "executed_approach": appr, "images_taken": int(m.captures)}
+    else:
+        c = ed.controller
+        cc = c.GetMyContextFromRoot(sim.get_context())
+        out["controller"] = {"mode_switches": int(c.GetOutputPort("mode_switches").Eval(cc)[0]),
+                             "final_mode": ["hand", "wrist"][int(c.GetOutputPort("mode").Eval(cc)[0])]}
+    return out, {"logs": logs, "times": times, "X_PO": X_PO, "object_z": z, "phases": phases,
+                 "station": ed.station, "action_names": ed.user.action_names}
+
+
+def _state_durations(history: list, end: float) -> dict:
+    """Seconds spent in each controller state, from its (time, state) transitions."""
+    out: dict[str, float] = {}
+    for (t0, state), nxt in zip(history, history[1:] + [(end, None)]):
+        name = SacState(state).name
+        out[name] = round(out.get(name, 0.0) + max(0.0, nxt[0] - t0), 4)
+    return out
+
+
+def _fault_summary(logs: dict) -> dict:
+    """What went wrong with the sensors during a trial: seconds with an EMG channel faulted (per
+    channel, flexor then extensor), distance-sensor dropout samples, seconds without IMU data."""
+    out = {}
+    if "emg_faults" in logs:
+        f = logs["emg_faults"].data()
+        dt = float(np.median(np.diff(logs["emg_faults"].sample_times()))) if f.shape[1] > 1 else 0.0
+        out["emg_fault_s"] = [round(float(np.count_nonzero(f[i] != 0) * dt), 3) for i in range(f.shape[0])]
+    if "distance_status" in logs:
+        from drake_prosthesis.systems.distance import STATUS_DROPOUT
+
+        out["distance_dropouts"] = int(np.count_nonzero(logs["distance_status"].data()[0] == STATUS_DROPOUT))
+    if "imu" in logs:
+        m = logs["imu"].data()
+        dt = float(np.median(np.diff(logs["imu"].sample_times()))) if m.shape[1] > 1 else 0.0
+        out["imu_dropout_s"] = round(float(np.count_nonzero(~np.all(np.isfinite(m), axis=0)) * dt), 3)
+    out["any"] = any(out.get("emg_fault_s", [])) or any(v for k, v in out.items() if k != "emg_fault_s")
+    return out
+
+
+def episode_report(scenario: Scenario, meshcat=None, progress: bool = False) -> tuple[dict, dict]:
+    """All trials of an episode (a second after a failure); returns (report, logs of the last)."""
+    from drake_prosthesis.grasp_db import default_grasp_database, default_object_database
+
+    ep = scenario.episode
+    gdb, odb = default_grasp_database(), default_object_database()
+    wall0 = time.perf_counter()
+    trials, logs = [], {}
+    for a in range(ep.max_attempts):
+        r, logs = run_attempt(scenario, a, meshcat, progress, gdb, odb)
+        trials.append(r)
+        if r["success"]:
+            break
+    ok = [r for r in trials if r["success"]]
+    report = {
+        "synthetic": True,
+        "scenario": scenario_to_dict(scenario),
+        "scheme": ep.scheme, "object": scenario.object.name, "approach": ep.approach,
+        "subject": asdict(subject_for(ep)),
+        "success": bool(ok),
+        "score": trials[-1]["score"],
+        "attempts": len(trials),
+        "grasp_time_s": ok[0]["grasp_time_s"] if ok else None,
+        "emg_commands": int(sum(r["emg_commands"] for r in trials)),
+        "emg_commands_successful_attempt": ok[0]["emg_commands"] if ok else None,
+        "integrated_emg_mVs": float(sum(r["integrated_emg_mVs"] for r in trials)),
+        "sim_time_s": float(sum(r["sim_time_s"] for r in trials)),
+        "wall_time_s": float(time.perf_counter() - wall0),
+        "real_time_factor": float(sum(r["sim_time_s"] for r in trials) / (time.perf_counter() - wall0)),
+        "trials": trials,
+    }
+    return report, logs
+
+
+def run_episode(spec: EpisodeSpec | dict) -> dict:
+    """Run one episode and return its JSON-ready report (see docs/control.md for the fields).
+
+    ``spec`` is an :class:`EpisodeSpec` or a dict of its fields; the same spec gives the same
+    result. Safe to call in a fresh process (builds everything it needs).
+    """
+    if isinstance(spec, dict):
+        spec = EpisodeSpec(**spec)
+    report, _ = episode_report(spec.to_scenario())
+    report["spec"] = asdict(spec)
+    return report
+
+
+# --- drake-prosthesis simulate ----------------------------------------------------------------
+def run_scenario_episode(scenario: Scenario, meshcat=None, record: Path | None = None,
+                         progress: bool = True):
+    """The ``simulate`` command's episode path: returns a ``simulate.RunResult``."""
+    from drake_prosthesis.simulation.run import RunResult, write_recording
+
+    if meshcat is not None and record is not None:
+        meshcat.StartRecording(set_visualizations_while_recording=False)
+    report, logs = episode_report(scenario, meshcat, progress)
+    if meshcat is not None and record is not None:
+        write_recording(meshcat, record)
+    report["controller"] = scenario.episode.scheme
+    return RunResult(report, logs)
+
+
+def plot_episode(result, out_dir: Path) -> list[Path]:
+    """Muscle activations, normalised EMG envelopes, controller state and object height (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    logs = result.logs["logs"]
+    fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
+    a = logs["activation"]
+    axes[0].plot(a.sample_times(), a.data()[0], label="flexor")
+    axes[0].plot(a.sample_times(), a.data()[1], label="extensor")
+    axes[0].set_ylabel("activation")
+    axes[0].legend(fontsize=8)
+    e = logs["emg_envelope"]
+    axes[1].plot(e.sample_times(), e.data()[0], label="flexor")
+    axes[1].plot(e.sample_times(), e.data()[1], label="extensor")
+    axes[1].set_ylabel("EMG envelope\n(norm.)")
+    d = logs["display"]
+    axes[2].step(d.sample_times(), d.data()[0], where="post")
+    axes[2].set_yticks(range(7))
+    axes[2].set_yticklabels([s.name.lower() for s in SacState], fontsize=7)
+    axes[2].set_ylabel("display")
+    axes[3].plot(result.logs["times"], result.logs["object_z"])
+    axes[3].set_ylabel("object z [m]")
+    axes[3].set_xlabel("time [s]")
+    for ax in axes:
+        for k in ("lift_start", "rotate_start", "end"):
+            ax.axvline(result.logs["phases"][k], color="0.7", lw=0.8, ls="--")
+    r = result.report
+    fig.suptitle(f"{r['scheme'].upper()} {r['object']} {r['approach']} (synthetic subject): "
+                 f"success {r['success']}, attempts {r['attempts']}")
+    fig.tight_layout()
+    p = Path(out_dir) / "episode.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    return [p]
+
+
+def print_summary(path, report: dict) -> None:
+    """The ``simulate`` command's lines for an episode report."""
+    r = report
+    last = r["trials"][-1]
+    a = last["assessment"]
+    print(f"scenario {path}: {r['scheme'].upper()} episode, object {r['object']}, {r['approach']} "
+          f"approach, synthetic {r['scenario']['episode']['subject']} subject")
+    gt = f"{r['grasp_time_s']:.2f} s" if r["grasp_time_s"] is not None else "-"
+    print(f"success {r['success']} in {r['attempts']} attempt(s); score {r['score']}/4 (lifted "
+          f"{a['grasped_and_lifted']}, no slip lifting {a['no_motion_lifting']}, stays in hand "
+          f"{a['stays_in_hand']}, no slip rotating {a['no_motion_rotating']})")
+    print(f"grasp time {gt}; EMG commands {r['emg_commands']}; integrated EMG "
+          f"{r['integrated_emg_mVs']:.3f} mV s")
+    print(f"sim {r['sim_time_s']:.1f} s in {r['wall_time_s']:.1f} s wall")

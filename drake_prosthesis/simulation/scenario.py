@@ -1,0 +1,323 @@
+"""Scenario files: one YAML document describes one simulation run (``drake_prosthesis/diagrams/*.yaml``).
+
+The schema is a tree of dataclasses loaded with Drake's ``yaml_load_typed`` (the pattern of
+``manipulation/station.py``): every field has its default here, unknown keys and wrong types
+are errors, and :func:`load_scenario` turns every error into one line naming the key.
+"""
+
+
+import dataclasses
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+from drake_prosthesis.errors import UserError
+from drake_prosthesis.yaml_schema import check_against_schema
+
+CONTACT_MODES = ("fast", "fidelity")
+VALIDATED_STEPS_S = {"fast": (0.0005, 0.002), "fidelity": (0.001, 0.002)}
+"""Plant steps (s, inclusive) over which the step-convergence criteria were shown for the
+default episode and the scripted grasp (docs/physics.md, ``benchmarks/convergence.py``); a
+``time_step`` outside them runs, with a warning."""
+APPROACHES = ("side", "top")
+
+
+@dataclass
+class ObjectPlacement:
+    """The object on the table."""
+
+    name: str = "tomato_soup_can"
+    """An object of ``drake_prosthesis.plant.objects.OBJECTS`` (e.g. tomato_soup_can, apple)."""
+    x: float = 0.0
+    """Position of the object's centre on the table top, m (world frame, table top is z = 0)."""
+    y: float = 0.0
+    yaw_deg: float = 0.0
+    """Rotation about the vertical axis, degrees."""
+
+
+@dataclass
+class ForearmScript:
+    """A scripted forearm (the user's arm): reach, wait for closing, lift, hold, rotate, hold.
+
+    All motions are minimum-jerk. The grasp pose puts the palm's ``grasp_center`` frame
+    ``grasp_diameter / 2 + clearance`` in front of the object's surface.
+    """
+
+    approach: str = "side"
+    """side: palm facing the object horizontally, thumb up; top: palm facing down."""
+    standoff: float = 0.10
+    """Start distance from the grasp pose along the palm normal, m."""
+    clearance: float = 0.003
+    """Side grasps: gap between the palm and the object at the grasp pose, m."""
+    top_clearance: Optional[float] = None
+    """Top grasps: height of the palm above the object's top at the grasp, m. Default by shape
+    (``forearm.default_top_clearance``): 30 mm for flat-topped objects, whose rim the fingers must
+    clear (measured on the soup can: 3 mm let it slip 7-22 mm while lifting, 30 mm held it), 5 mm
+    for spheres, whose surface falls away under the fingers (the apple failed at 30 mm, held at
+    3 and 15 mm)."""
+    hand_yaw_deg: float = 0.0
+    """Rotation of the hand about the vertical relative to the object's yaw, degrees (e.g. 90 for
+    a top grasp across an object lying on the table)."""
+    grasp_height: Optional[float] = None
+    """Side grasps: height above the table of the grasp point, m (default min(0.6 h, h - 0.035))."""
+    start_delay: float = 0.2
+    reach_duration: float = 1.5
+    close_duration: float = 1.0
+    """Wait at the grasp pose while the hand closes, s."""
+    lift_height: float = 0.10
+    lift_duration: float = 1.0
+    hold_duration: float = 3.0
+    """Thesis 5.2: hold 3 s after lifting and after rotating."""
+    rotate_angle_deg: float = 90.0
+    """Rotation about the forearm axis in the critical direction (thesis 5.2)."""
+    rotate_duration: float = 1.0
+    hold_after_rotate: float = 3.0
+
+
+@dataclass
+class HandScript:
+    """Scripted motor commands: open during the reach, close at the grasp pose."""
+
+    thumb_closure: float = 1.0
+    """Relative closure commanded at the grasp, [0, 1]; the motor stalls on the object."""
+    finger_closure: float = 1.0
+    wrist_angle_deg: float = 0.0
+    effort_limit: float = 1.0
+    """Fraction of the motors' stall current (sets the grasp force), [0, 1]."""
+
+
+@dataclass
+class Outputs:
+    """What a run writes."""
+
+    plots: bool = True
+    log_rate: float = 100.0
+    """Hz, sampling of state logs for the report and the assessment."""
+    quality_rate: float = 10.0
+    """Hz, evaluation rate of grasp quality and contact forces."""
+
+
+EPISODE_SCHEMES = ("sac", "sap", "csc")
+EPISODE_SUBJECTS = ("typical", "sampled")
+
+
+@dataclass
+class EpisodeConfig:
+    """A closed-loop grasp episode (``drake_prosthesis.simulation.episode``) instead of the scripted grasp.
+
+    The virtual user wears the hand and grasps ``object`` under a control scheme; the
+    ``forearm`` section then only gives ``clearance``, ``grasp_height``, ``lift_height``,
+    ``hold_duration`` and ``rotate_angle_deg``, and ``hand`` is not used.
+    """
+
+    scheme: str = "sac"
+    """sac (semi-autonomous), sap (semi-autonomous preshape, flexor-driven closing) or csc
+    (conventional sequential control), thesis 5.4.2."""
+    approach: str = "side"
+    """Approach the virtual user takes: side or top."""
+    subject: str = "typical"
+    """typical: the median virtual subject without unintended contractions; sampled: subject
+    ``subject_index`` drawn from the subject distribution with ``subject_seed``."""
+    subject_seed: int = 0
+    subject_index: int = 0
+    subject_distribution: dict[str, list[float]] = field(default_factory=dict)
+    """sampled subjects: population overrides, ``parameter: [median, log-normal sigma]`` of
+    ``virtual_user.SubjectDistribution`` (e.g. ``reaction_time_s: [0.5, 0.2]``)."""
+    recognizer_accuracy: float = 1.0
+    """Probability that the recognizer names the right object (confusion-matrix model)."""
+    distance_threshold_m: float = 0.04
+    """SAC: the palm distance below which closing starts, m."""
+    max_attempts: int = 2
+    """Thesis 5.4.2: a second trial after a failed grasp."""
+    attempt_timeout_s: float = 30.0
+    """Simulated time after which an attempt counts as failed, s."""
+    csc_forearm_roll_deg: float = 0.0
+    """CSC: the user holds the forearm this far (roll) from the grasp orientation and turns the
+    hand back with the wrist mode (0: no wrist rotation, no mode switch)."""
+    top_wrist_gain: float = 0.0
+    """Scale of the database's wrist motion for top grasps (see docs/control.md)."""
+    side_wrist_gain: float = 1.0
+    """Scale of the database's wrist motion for side grasps."""
+
+
+@dataclass
+class Scenario:
+    """One simulation run of the prosthetic hand."""
+
+    hand_size: str = "female"
+    """female (the thesis' KIT hand) or male."""
+    object: ObjectPlacement = field(default_factory=ObjectPlacement)
+    contact_mode: str = "fast"
+    """fast: point contact, 2 ms steps. fidelity: hydroelastic (compliant hand, rigid objects), 1 ms."""
+    time_step: Optional[float] = None
+    """Plant step, s; default 0.002 (fast) or 0.001 (fidelity)."""
+    forearm: ForearmScript = field(default_factory=ForearmScript)
+    hand: HandScript = field(default_factory=HandScript)
+    outputs: Outputs = field(default_factory=Outputs)
+    duration: Optional[float] = None
+    """Simulated time, s; default the end of the forearm script plus 0.2 s."""
+    seed: int = 0
+    """Seed of every random number in the run."""
+    episode: Optional[EpisodeConfig] = None
+    """If given, a closed-loop episode (virtual user, sensors, controller) replaces the script."""
+
+    @property
+    def step(self) -> float:
+        if self.time_step is not None:
+            return self.time_step
+        return 0.002 if self.contact_mode == "fast" else 0.001
+
+
+# Range of every numeric key, (low, high, unit / why), inclusive. Every numeric key is also
+# checked to be finite. The ranges keep a run physical and bounded in time and memory: the object
+# on the 1.2 x 0.9 m table with its footprint, the wrist within its +/-90 deg, phases of at most
+# tens of seconds (a 1e7 s hold asked for a 44.7 GiB log), loggers no faster than the plant.
+NUMERIC_RANGES: dict[str, tuple[float, float, str]] = {
+    "object.x": (-0.5, 0.5, "m, on the table (its top spans -0.6..0.6)"),
+    "object.y": (-0.35, 0.35, "m, on the table (its top spans -0.45..0.45)"),
+    "object.yaw_deg": (-360.0, 360.0, "deg"),
+    "forearm.standoff": (0.0, 0.5, "m"),
+    "forearm.clearance": (0.0, 0.05, "m"),
+    "forearm.top_clearance": (0.0, 0.1, "m"),
+    "forearm.hand_yaw_deg": (-180.0, 180.0, "deg"),
+    "forearm.grasp_height": (0.0, 0.5, "m above the table"),
+    "forearm.start_delay": (0.0, 10.0, "s"),
+    "forearm.reach_duration": (0.0, 10.0, "s"),
+    "forearm.close_duration": (0.0, 10.0, "s"),
+    "forearm.lift_height": (0.0, 0.5, "m"),
+    "forearm.lift_duration": (0.0, 10.0, "s"),
+    "forearm.hold_duration": (0.0, 30.0, "s"),
+    "forearm.rotate_angle_deg": (-180.0, 180.0, "deg"),
+    "forearm.rotate_duration": (0.0, 10.0, "s"),
+    "forearm.hold_after_rotate": (0.0, 30.0, "s"),
+    "hand.thumb_closure": (0.0, 1.0, "relative closure"),
+    "hand.finger_closure": (0.0, 1.0, "relative closure"),
+    "hand.wrist_angle_deg": (-90.0, 90.0, "deg, the wrist's range"),
+    "hand.effort_limit": (0.0, 1.0, "fraction of the stall current"),
+    "outputs.log_rate": (1.0, 1000.0, "Hz"),
+    "outputs.quality_rate": (0.1, 100.0, "Hz"),
+    "time_step": (1e-4, 0.01, "s"),
+    "duration": (1e-3, 300.0, "s"),
+    "seed": (0, 2**32 - 1, "a non-negative integer"),
+    "episode.subject_seed": (0, 2**32 - 1, "a non-negative integer"),
+    "episode.subject_index": (0, 10000, "a subject of the sampled population"),
+    "episode.recognizer_accuracy": (0.0, 1.0, "probability"),
+    "episode.distance_threshold_m": (1e-3, 1.2, "m, within the distance sensor's range"),
+    "episode.max_attempts": (1, 10, "trials"),
+    "episode.attempt_timeout_s": (1.0, 120.0, "s of simulated time"),
+    "episode.csc_forearm_roll_deg": (-90.0, 90.0, "deg"),
+    "episode.top_wrist_gain": (0.0, 2.0, "scale of the demonstrated wrist motion"),
+    "episode.side_wrist_gain": (0.0, 2.0, "scale of the demonstrated wrist motion"),
+}
+
+
+def _check_numbers(node, prefix: str = "") -> None:
+    """Every int/float field of a scenario dataclass tree is finite and within NUMERIC_RANGES."""
+    for f in dataclasses.fields(node):
+        v = getattr(node, f.name)
+        name = f"{prefix}{f.name}"
+        if dataclasses.is_dataclass(v):
+            _check_numbers(v, name + ".")
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            continue
+        if not math.isfinite(v):
+            raise UserError(f"{name}: must be a finite number, got {v}")
+        if name in NUMERIC_RANGES:
+            lo, hi, unit = NUMERIC_RANGES[name]
+            if not lo <= v <= hi:
+                raise UserError(f"{name}: must be in [{lo:g}, {hi:g}] ({unit}), got {v:g}")
+
+
+def validate_scenario(s: Scenario) -> Scenario:
+    """Check values the YAML types cannot; raises UserError naming the field."""
+    from drake_prosthesis.plant.objects import OBJECTS
+
+    _check_numbers(s)
+
+    if s.hand_size not in ("female", "male"):
+        raise UserError(f"hand_size: must be 'female' or 'male', got {s.hand_size!r}")
+    if s.object.name not in OBJECTS:
+        raise UserError(
+            f"object.name: unknown object {s.object.name!r}; known: {', '.join(sorted(OBJECTS))}"
+        )
+    if s.contact_mode not in CONTACT_MODES:
+        raise UserError(f"contact_mode: must be one of {CONTACT_MODES}, got {s.contact_mode!r}")
+    if s.forearm.approach not in APPROACHES:
+        raise UserError(f"forearm.approach: must be one of {APPROACHES}, got {s.forearm.approach!r}")
+    lo, hi = VALIDATED_STEPS_S[s.contact_mode]
+    if not lo - 1e-12 <= s.step <= hi + 1e-12:
+        warnings.warn(f"time_step: {s.step * 1e3:g} ms is outside {lo * 1e3:g}-{hi * 1e3:g} ms, the range where "
+                      f"'{s.contact_mode}' outcomes were shown to converge (docs/physics.md)", stacklevel=2)
+    # every numeric key: _check_numbers (NUMERIC_RANGES) above
+    if s.forearm.grasp_height is not None and not 0 < s.forearm.grasp_height <= OBJECTS[s.object.name].height:
+        raise UserError(f"forearm.grasp_height: must be in (0, {OBJECTS[s.object.name].height:g}] m, the "
+                        f"height of {s.object.name}, got {s.forearm.grasp_height:g}")
+    if s.episode is not None:
+        _validate_episode(s.episode)
+        if s.episode.subject_distribution:
+            from drake_prosthesis.systems.virtual_user import subject_distribution
+
+            try:
+                subject_distribution(s.episode.subject_distribution)
+            except UserError as err:
+                raise UserError(f"episode.{err}") from None
+    return s
+
+
+def _validate_episode(e: EpisodeConfig) -> None:
+    if e.scheme not in EPISODE_SCHEMES:
+        raise UserError(f"episode.scheme: must be one of {EPISODE_SCHEMES}, got {e.scheme!r}")
+    if e.approach not in APPROACHES:
+        raise UserError(f"episode.approach: must be one of {APPROACHES}, got {e.approach!r}")
+    if e.subject not in EPISODE_SUBJECTS:
+        raise UserError(f"episode.subject: must be one of {EPISODE_SUBJECTS}, got {e.subject!r}")
+    # numeric keys: _check_numbers (NUMERIC_RANGES)
+
+
+def load_scenario(path: str | Path | None = None, data: str | None = None) -> Scenario:
+    """Load and validate a scenario file (or YAML text); errors are UserError one-liners."""
+    import yaml
+    from pydrake.common.yaml import yaml_load_typed
+
+    from drake_prosthesis.yaml_schema import load_yaml_text, read_text_file
+
+    if path is not None:
+        path = Path(path)
+        data = read_text_file(path, "scenario file")
+    if data is None:
+        return validate_scenario(Scenario())
+    where = f"{path}: " if path is not None else ""
+    tree = load_yaml_text(data, where)
+    if tree is None:  # an empty file: all defaults
+        return validate_scenario(Scenario())
+    try:
+        check_against_schema(tree, Scenario, root="scenario")
+    except UserError as err:
+        raise UserError(f"{where}{err}") from None
+    try:  # Drake's loader reads our parse, so both agree on what each value is
+        scenario = yaml_load_typed(schema=Scenario, data=yaml.safe_dump(tree))
+    except Exception as err:  # yaml / type errors from the loader
+        msg = " ".join(str(err).split())
+        raise UserError(f"{where}invalid scenario: {msg}") from None
+    try:
+        return validate_scenario(scenario)
+    except UserError as err:
+        raise UserError(f"{where}{err}") from None
+
+
+def scripted_scenario_path() -> Path:
+    """``drake_prosthesis/diagrams/scripted_grasp.yaml``: the scripted-forearm grasp of the simulation core."""
+    return default_scenario_path().parent / "scripted_grasp.yaml"
+
+
+def default_scenario_path() -> Path:
+    from drake_prosthesis.resources import diagrams_dir
+
+    return diagrams_dir() / "default.yaml"
+
+
+def scenario_to_dict(s: Scenario) -> dict:
+    return dataclasses.asdict(s)

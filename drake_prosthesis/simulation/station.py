@@ -1,0 +1,245 @@
+"""The simulation core: the prosthetic hand on its forearm mount, an object and a table.
+
+:func:`build_station` assembles, from a :class:`~drake_prosthesis.simulation.scenario.Scenario`, a Drake
+``Diagram`` whose exported ports are what a user connects (the pattern of ``manipulation``'s
+``MakeHardwareStation``)::
+
+    forearm_desired_state (12) --> [ MultibodyPlant + SceneGraph ]  --> plant_state, body_poses,
+    hand_command (3: thumb closure, finger closure, wrist angle rad)    contact_results,
+    motor_effort_limit (3, optional, fraction of stall current)         motor_state (6), query_object
+        |                                                               motor_torque (3)
+        +--> CascadedMotorController (3 motors) --> Transmission (C++) --> hand actuation
+
+:func:`drake_prosthesis.simulation.run.build_scripted_diagram` adds the scripted forearm and hand
+command of a scenario, the grasp-quality / contact-force monitor and the loggers, for
+``drake-prosthesis simulate``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import AffineSystem, Demultiplexer, MatrixGain, Multiplexer, Saturation
+
+from drake_prosthesis.plant.objects import get_object
+from drake_prosthesis.simulation.scenario import Scenario
+from drake_prosthesis.plant.forearm import add_forearm_mount
+from drake_prosthesis.plant.prosthesis_hand import FINGERS, dimensions_for
+from drake_prosthesis.resources import models_dir
+from drake_prosthesis.systems.motor_control import (
+    CascadedMotorController,
+    finger_motor,
+    thumb_motor,
+    wrist_motor,
+)
+from drake_prosthesis.systems.transmission import (
+    MOTOR_NAMES,
+    TransmissionMaps,
+    motor_joint_ranges,
+    set_reflected_inertia,
+)
+
+HAND_INSTANCE = "prosthesis"
+OBJECT_BODY = "object"
+
+
+def default_motors() -> dict:
+    return {"thumb": thumb_motor(), "fingers": finger_motor(), "wrist": wrist_motor()}
+
+
+@dataclass
+class Station:
+    """A built station and the handles a user needs."""
+
+    diagram: object
+    plant: object
+    scene_graph: object
+    hand: object
+    """ModelInstanceIndex of the hand."""
+    object_instance: object
+    object_body: object
+    mount: object
+    dims: object
+    motors: dict
+    maps: TransmissionMaps
+    controllers: dict = field(default_factory=dict)
+
+    def open_thumb(self, plant_context) -> None:
+        """Put the thumb joints at the open hand's angles (the thumb's range does not start at 0)."""
+        d = self.dims
+        self.plant.GetJointByName("thumb_proximal", self.hand).set_angle(plant_context, d.thumb_open_angle)
+        self.plant.GetJointByName("thumb_distal", self.hand).set_angle(
+            plant_context, d.thumb_open_angle * d.thumb_coupling_ratio)
+
+
+def add_plant_and_models(builder, scenario: Scenario, customize=None):
+    """Plant + scene graph with table, object, mount and hand; returns a dict of handles.
+
+    ``customize(plant, hand_instance)``, if given, runs just before ``Finalize`` (add fixtures,
+    extra objects or sensors' frames there).
+    """
+    mode = scenario.contact_mode
+    config = MultibodyPlantConfig(
+        time_step=scenario.step,
+        discrete_contact_approximation="lagged",
+        contact_model="point" if mode == "fast" else "hydroelastic_with_fallback",
+        # Live (unsampled) output ports: contact results, reaction forces and accelerations are
+        # computed only when a system reads them (the 10 Hz monitors), not sampled every step;
+        # the contact solve they need is the one the next step reuses. Measured: +10 % real-time
+        # factor of the scripted grasp in `fast` mode (benchmarks/bench_sim.py).
+        use_sampled_output_ports=False,
+    )
+    plant, scene_graph = AddMultibodyPlant(config, builder)
+    parser = Parser(plant)
+    parser.package_map().AddPackageXml(str(models_dir() / "package.xml"))
+    mdir = models_dir()
+    table = parser.AddModels(str(mdir / "table.sdf"))[0]
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("table_top", table))
+    spec = get_object(scenario.object.name)
+    obj = parser.AddModels(str(mdir / "objects" / f"{spec.name}.sdf"))[0]
+    dims = dimensions_for(scenario.hand_size)
+    hand = parser.AddModels(str(mdir / "prosthesis" / f"kit_hand_{dims.size}.sdf"))[0]
+    plant.RenameModelInstance(hand, HAND_INSTANCE)
+    mount, mount_last = add_forearm_mount(plant)
+    plant.WeldFrames(mount_last.body_frame(), plant.GetFrameByName("shaft", hand))
+    # Couplers: distal joint = ratio * proximal joint inside each digit.
+    for f in FINGERS:
+        plant.AddCouplerConstraint(
+            plant.GetJointByName(f"{f}_distal", hand), plant.GetJointByName(f"{f}_proximal", hand),
+            dims.finger_coupling_ratio,
+        )
+    plant.AddCouplerConstraint(
+        plant.GetJointByName("thumb_distal", hand), plant.GetJointByName("thumb_proximal", hand),
+        dims.thumb_coupling_ratio,
+    )
+    _filter_hand_collisions(plant, scene_graph, hand)
+    motors = default_motors()
+    set_reflected_inertia(plant, hand, motors, dims)
+    if customize is not None:
+        customize(plant, hand)
+    plant.Finalize()
+    return dict(plant=plant, scene_graph=scene_graph, hand=hand, object_instance=obj,
+                object_body=plant.GetBodyByName(OBJECT_BODY, obj), mount=mount, dims=dims,
+                motors=motors, spec=spec)
+
+
+def _filter_hand_collisions(plant, scene_graph, hand):
+    """Fingers and palm never touch each other in this hand: skip those pairs (speed).
+
+    The thumb keeps its collisions with the fingers (pinch grasps).
+    """
+    from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+
+    def geoms(names):
+        ids = []
+        for n in names:
+            ids += plant.GetCollisionGeometriesForBody(plant.GetBodyByName(n, hand))
+        return GeometrySet(ids)
+
+    fingers = [f"{f}_{p}_link" for f in FINGERS for p in ("proximal", "distal")]
+    thumb = ["thumb_proximal_link", "thumb_distal_link"]
+    manager = scene_graph.collision_filter_manager()
+    manager.Apply(CollisionFilterDeclaration().ExcludeWithin(geoms(fingers + ["palm"])))
+    manager.Apply(CollisionFilterDeclaration().ExcludeWithin(geoms(thumb + ["palm"])))
+
+
+def build_station(scenario: Scenario, meshcat: Meshcat | None = None,
+                  controller: str = "python", customize=None) -> Station:
+    """Build the station diagram of ``scenario``.
+
+    ``controller``: ``python`` uses one :class:`CascadedMotorController` for the three motors;
+    ``cpp`` uses an equivalent stand-in made of Drake C++ primitives (P position loop, velocity
+    cap, P velocity loop, current limit; no integral action) for benchmarking.
+    ``customize``: see :func:`add_plant_and_models`.
+    """
+    builder = DiagramBuilder()
+    h = add_plant_and_models(builder, scenario, customize)
+    plant, hand = h["plant"], h["hand"]
+    maps = TransmissionMaps(plant, hand, h["dims"], h["motors"])
+    sensor, act = maps.add_to(builder)
+    builder.Connect(plant.get_state_output_port(), sensor.get_input_port())
+    builder.Connect(act.get_output_port(), plant.get_actuation_input_port(hand))
+    builder.ExportOutput(sensor.get_output_port(), "motor_state")
+
+    # hand_command [thumb, fingers, wrist angle] -> relative commands [0, 1]
+    wr = motor_joint_ranges(h["dims"])["wrist"]
+    to_rel = builder.AddSystem(
+        AffineSystem(np.zeros((0, 0)), np.zeros((0, 3)), np.zeros(0), np.zeros((3, 0)),
+                     np.diag([1.0, 1.0, 1.0 / wr.span]), np.array([0.0, 0.0, -wr.open / wr.span]))
+    )
+    to_rel.set_name("hand_command_to_relative")
+    builder.ExportInput(to_rel.get_input_port(), "hand_command")
+    state_demux = builder.AddSystem(Demultiplexer([3, 3]))
+    state_demux.set_name("motor_state_split")
+    builder.Connect(sensor.get_output_port(), state_demux.get_input_port())
+    motors = [h["motors"][name] for name in MOTOR_NAMES]
+    controllers = {}
+    if controller == "python":
+        c = builder.AddSystem(CascadedMotorController(motors, period=scenario.step))
+        c.set_name("motor_controller")
+        builder.Connect(to_rel.get_output_port(), c.command_port)
+        builder.Connect(state_demux.get_output_port(0), c.position_port)
+        builder.Connect(state_demux.get_output_port(1), c.velocity_port)
+        builder.ExportInput(c.effort_limit_port, "motor_effort_limit")
+        builder.Connect(c.GetOutputPort("torque"), act.get_input_port())
+        builder.ExportOutput(c.GetOutputPort("torque"), "motor_torque")
+        controllers["motors"] = c
+    elif controller == "cpp":
+        cmd_demux = builder.AddSystem(Demultiplexer(3))
+        builder.Connect(to_rel.get_output_port(), cmd_demux.get_input_port())
+        pos_demux = builder.AddSystem(Demultiplexer(6))
+        builder.Connect(sensor.get_output_port(), pos_demux.get_input_port())
+        torque_mux = builder.AddSystem(Multiplexer(3))
+        for m, motor in enumerate(motors):
+            out = _add_cpp_controller(builder, motor, cmd_demux.get_output_port(m),
+                                      pos_demux.get_output_port(m), pos_demux.get_output_port(3 + m))
+            builder.Connect(out, torque_mux.get_input_port(m))
+        builder.Connect(torque_mux.get_output_port(), act.get_input_port())
+        builder.ExportOutput(torque_mux.get_output_port(), "motor_torque")
+    else:
+        raise ValueError(f"controller must be 'python' or 'cpp', got {controller!r}")
+
+    builder.ExportInput(plant.get_desired_state_input_port(h["mount"]), "forearm_desired_state")
+    builder.ExportOutput(plant.get_state_output_port(), "plant_state")
+    builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+    builder.ExportOutput(plant.get_body_spatial_velocities_output_port(), "body_spatial_velocities")
+    builder.ExportOutput(plant.get_body_spatial_accelerations_output_port(), "body_spatial_accelerations")
+    builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
+    builder.ExportOutput(h["scene_graph"].get_query_output_port(), "query_object")
+    if meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(
+            builder, h["scene_graph"], meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
+        )
+    diagram = builder.Build()
+    diagram.set_name("prosthesis_station")
+    return Station(diagram, plant, h["scene_graph"], hand, h["object_instance"], h["object_body"],
+                   h["mount"], h["dims"], h["motors"], maps, controllers)
+
+
+def _add_cpp_controller(builder, motor, cmd_port, pos_port, vel_port):
+    """P position loop -> velocity cap -> P velocity loop -> current limit, in C++ blocks."""
+    # v_raw = Kp * 360 * (travel * c - p)
+    k = motor.position_kp * 360.0
+    pos_loop = builder.AddSystem(MatrixGain(np.array([[k * motor.travel_turns, -k]])))
+    mux = builder.AddSystem(Multiplexer(2))
+    builder.Connect(cmd_port, mux.get_input_port(0))
+    builder.Connect(pos_port, mux.get_input_port(1))
+    builder.Connect(mux.get_output_port(), pos_loop.get_input_port())
+    vcap = builder.AddSystem(Saturation([-motor.velocity_limit], [motor.velocity_limit]))
+    builder.Connect(pos_loop.get_output_port(), vcap.get_input_port())
+    mux2 = builder.AddSystem(Multiplexer(2))
+    builder.Connect(vcap.get_output_port(), mux2.get_input_port(0))
+    builder.Connect(vel_port, mux2.get_input_port(1))
+    kv = motor.velocity_kp
+    vel_loop = builder.AddSystem(MatrixGain(np.array([[kv, -kv]])))
+    builder.Connect(mux2.get_output_port(), vel_loop.get_input_port())
+    ilim = builder.AddSystem(Saturation([-motor.current_limit], [motor.current_limit]))
+    builder.Connect(vel_loop.get_output_port(), ilim.get_input_port())
+    to_torque = builder.AddSystem(MatrixGain(np.array([[motor.torque_constant * 1e-3]])))
+    builder.Connect(ilim.get_output_port(), to_torque.get_input_port())
+    return to_torque.get_output_port()
