@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
                           progress=not args.quiet)
     written = write_outputs(result, Path(args.out), plots=scenario.outputs.plots and not args.no_plots)
     r = result.report
-    if scenario.episode is not None:
+    if result.variant == "episode":
         from drake_prosthesis.simulation.episode import print_summary
 
         print_summary(path, r)

@@ -15,7 +15,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.sensors import CameraInfo
 
 from drake_prosthesis.simulation.scenario import scripted_scenario_path, load_scenario
-from drake_prosthesis.simulation.run import build_scripted_diagram, set_initial_state
+from drake_prosthesis.simulation.scripted import build_scripted_diagram, set_initial_state
 
 
 def look_at(eye, target) -> RigidTransform:

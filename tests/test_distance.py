@@ -103,7 +103,7 @@ def test_the_palm_sensor_does_not_see_its_own_hand():
 
     from drake_prosthesis.simulation.episode import build_episode_diagram
     from drake_prosthesis.simulation.scenario import default_scenario_path, load_scenario
-    from drake_prosthesis.simulation.run import set_station_state
+    from drake_prosthesis.simulation.common import set_station_state
 
     sc = load_scenario(default_scenario_path())
     ed = build_episode_diagram(sc, 0)

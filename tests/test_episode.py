@@ -70,7 +70,7 @@ def test_sap_closes_while_the_flexor_is_held_and_completes():
     # closing started by the flexor hold after the reach began, not by the distance sensor
     assert states["CLOSING"] >= r["user_actions_s"]["hold:close"]
     assert r["emg_commands"] >= 3  # image, accept, and the closing contraction
-    act = logs["logs"]["activation"]
+    act = logs.signals["activation"]
     during = (act.sample_times() > states["CLOSING"]) & (act.sample_times() < states["HOLDING"])
     assert np.all(act.data()[0, during] > 0.1)  # the closing advanced only under the held flexor
 
@@ -82,7 +82,7 @@ def test_csc_completes_with_mode_switches_and_turns_the_wrist():
     assert r["controller"]["mode_switches"] == 2 and r["controller"]["final_mode"] == "hand"
     assert r["emg_command_counts"]["co_contractions"] == 2
     # the user turned the hand back by about the forearm's 20 deg with the wrist mode
-    m = logs["logs"]["motor"]
+    m = logs.signals["motor"]
     k = np.searchsorted(m.sample_times(), r["user_actions_s"]["move:reach"])
     wrist_deg = -90.0 + 180.0 * m.data()[2, k] / 0.5
     assert -32.0 < wrist_deg < -8.0

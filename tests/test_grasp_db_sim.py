@@ -12,7 +12,7 @@ from drake_prosthesis.grasp_db.human_grasp_db import prosthesis_closing_paths
 from drake_prosthesis.grasp_db.posture_mapping import posture_to_hand_command
 from drake_prosthesis.plant.objects import get_object
 from drake_prosthesis.simulation.scenario import Scenario
-from drake_prosthesis.simulation.run import set_initial_state
+from drake_prosthesis.simulation.scripted import set_initial_state
 from drake_prosthesis.simulation.station import build_station
 from drake_prosthesis.systems.contact_monitor import ContactForceMonitor
 from drake_prosthesis.plant.forearm import scripted_forearm

@@ -7,7 +7,7 @@ from pydrake.systems.analysis import Simulator
 from drake_prosthesis.simulation.convergence import convergence_failures, outcome_at_step
 from drake_prosthesis.simulation.episode import build_episode_diagram
 from drake_prosthesis.simulation.scenario import default_scenario_path, load_scenario, scripted_scenario_path
-from drake_prosthesis.simulation.run import set_station_state
+from drake_prosthesis.simulation.common import set_station_state
 
 STEPS = (0.0005, 0.001, 0.002)
 

@@ -20,7 +20,7 @@ from pydrake.systems.primitives import ConstantValueSource
 
 from drake_prosthesis.plant.objects import OBJECT_DYNAMIC_FRICTION, get_object
 from drake_prosthesis.simulation.scenario import load_scenario, scripted_scenario_path
-from drake_prosthesis.simulation.run import build_scripted_diagram, set_initial_state
+from drake_prosthesis.simulation.scripted import build_scripted_diagram, set_initial_state
 from drake_prosthesis.simulation.station import OBJECT_BODY
 from drake_prosthesis.resources import models_dir
 

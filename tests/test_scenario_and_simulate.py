@@ -67,8 +67,8 @@ def test_default_scenario_lifts_holds_and_rotates_the_can_with_score_4(default_r
 
 
 def test_default_grasp_force_is_the_published_40_5_N(default_run):
-    logs = default_run.logs["logs"]
-    plan = default_run.logs["plan"]
+    logs = default_run.signals
+    plan = default_run.plan
     f = logs["forces"]
     t = f.sample_times()
     hold = (t > plan.phases["lift_end"]) & (t < plan.phases["hold_end"])

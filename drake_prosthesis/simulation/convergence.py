@@ -65,10 +65,10 @@ def outcome_at_step(scenario: Scenario, time_step: float, first_attempt_only: bo
         from drake_prosthesis.simulation.run import run_scenario
 
         run = run_scenario(sc, progress=False)
-        r, logs = run.report, run.logs
+        r = run.report
         a = r["assessment"]
-        phases = run.logs["plan"].phases
-        f = logs["logs"]["forces"]
+        phases = run.phases
+        f = run.signals["forces"]
         ft = f.sample_times()
         hold = (ft >= phases["lift_start"] + sc.forearm.lift_duration) & (ft <= phases["hold_end"])
         force = float(np.sum(f.data()[:, hold], axis=0).mean()) if hold.any() else 0.0

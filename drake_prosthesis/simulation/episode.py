@@ -14,8 +14,8 @@ again (the 4-point protocol of thesis 5.2); a failed grasp gets a second trial. 
 
 :func:`run_episode` takes a picklable :class:`EpisodeSpec` (or its dict) and returns a
 JSON-ready dict, deterministic for a given spec (every random number is seeded from it), so a
-study runner can farm episodes out to processes. :func:`run_scenario_episode` is what
-``drake-prosthesis simulate`` calls for a scenario with an ``episode`` section.
+study runner can farm episodes out to processes. :func:`run_episode_scenario` is the episode variant of
+:func:`drake_prosthesis.simulation.run.run_scenario` (a scenario with an ``episode`` section).
 
 All results are from **synthetic** virtual subjects, not the thesis' participants.
 """
@@ -36,7 +36,7 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 from drake_prosthesis.plant.objects import get_object
 from drake_prosthesis.simulation.scenario import (EpisodeConfig, ForearmScript, ObjectPlacement, Scenario,
                                        scenario_to_dict, validate_scenario)
-from drake_prosthesis.simulation.run import _relative_poses, set_station_state
+from drake_prosthesis.simulation.common import RunResult, advance, relative_poses, set_station_state
 from drake_prosthesis.simulation.station import Station, build_station
 from drake_prosthesis.systems import camera, distance, emg, imu
 from drake_prosthesis.metrics.assessment import assess_grasp
@@ -301,8 +301,8 @@ def _action_times(user: VirtualUser, times: np.ndarray, idx: np.ndarray) -> dict
 
 
 def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bool = False,
-                grasp_db=None, object_db=None) -> tuple[dict, dict]:
-    """Simulate one trial; returns (metrics dict, logs dict)."""
+                grasp_db=None, object_db=None) -> tuple[dict, RunResult]:
+    """Simulate one trial; returns (its metrics, its RunResult whose report is those metrics)."""
     ep = scenario.episode
     wall0 = time.perf_counter()
     ed = build_episode_diagram(scenario, attempt, meshcat, grasp_db, object_db)
@@ -313,28 +313,14 @@ def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bo
     build_s = time.perf_counter() - wall0
     user_ctx = ed.user.GetMyContextFromRoot(ctx)
     idx_port = ed.user.GetOutputPort("action_index")
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=round(ep.attempt_timeout_s, 1), unit="sim s", desc=f"attempt {attempt + 1}", leave=False,
-                   bar_format="{desc}: {n:.1f} sim s [{elapsed}]")
-    t, timed_out = 0.0, True
-    while t < ep.attempt_timeout_s - 1e-9:
-        t = min(t + 0.25, ep.attempt_timeout_s)
-        sim.AdvanceTo(t)
-        if bar is not None:
-            bar.n = round(t, 2)
-            bar.refresh()
-        if idx_port.Eval(user_ctx)[0] < 0:  # the user finished the protocol
-            timed_out = False
-            break
-    if bar is not None:
-        bar.close()
+    finished = advance(sim, ep.attempt_timeout_s, progress=progress, desc=f"attempt {attempt + 1}",
+                       done=lambda: idx_port.Eval(user_ctx)[0] < 0)  # the user finished the protocol
+    timed_out = not finished
     sim_wall = time.perf_counter() - wall0 - build_s
 
     logs = {k: v.FindLog(sim.get_context()) for k, v in ed.loggers.items()}
     times = logs["state"].sample_times()
-    X_PO, z = _relative_poses(ed.station, logs["state"].data())
+    X_PO, z = relative_poses(ed.station, logs["state"].data())
     acts = _action_times(ed.user, logs["action"].sample_times(), logs["action"].data()[0])
     end = float(times[-1])
     phases = {"lift_start": acts.get("move:lift", end), "hold_end": acts.get("move:rotate", end),
@@ -380,8 +366,8 @@ def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bo
         cc = c.GetMyContextFromRoot(sim.get_context())
         out["controller"] = {"mode_switches": int(c.GetOutputPort("mode_switches").Eval(cc)[0]),
                              "final_mode": ["hand", "wrist"][int(c.GetOutputPort("mode").Eval(cc)[0])]}
-    return out, {"logs": logs, "times": times, "X_PO": X_PO, "object_z": z, "phases": phases,
-                 "station": ed.station, "action_names": ed.user.action_names}
+    return out, RunResult("episode", out, signals=logs, times=times, X_PO=X_PO, object_z=z, phases=phases,
+                          station=ed.station, action_names=tuple(ed.user.action_names))
 
 
 def _state_durations(history: list, end: float) -> dict:
@@ -413,16 +399,16 @@ def _fault_summary(logs: dict) -> dict:
     return out
 
 
-def episode_report(scenario: Scenario, meshcat=None, progress: bool = False) -> tuple[dict, dict]:
-    """All trials of an episode (a second after a failure); returns (report, logs of the last)."""
+def episode_report(scenario: Scenario, meshcat=None, progress: bool = False) -> tuple[dict, RunResult]:
+    """All trials of an episode (a second after a failure); returns (report, the last trial's run)."""
     from drake_prosthesis.grasp_db import default_grasp_database, default_object_database
 
     ep = scenario.episode
     gdb, odb = default_grasp_database(), default_object_database()
     wall0 = time.perf_counter()
-    trials, logs = [], {}
+    trials, last = [], None
     for a in range(ep.max_attempts):
-        r, logs = run_attempt(scenario, a, meshcat, progress, gdb, odb)
+        r, last = run_attempt(scenario, a, meshcat, progress, gdb, odb)
         trials.append(r)
         if r["success"]:
             break
@@ -444,7 +430,7 @@ def episode_report(scenario: Scenario, meshcat=None, progress: bool = False) -> 
         "real_time_factor": float(sum(r["sim_time_s"] for r in trials) / (time.perf_counter() - wall0)),
         "trials": trials,
     }
-    return report, logs
+    return report, last
 
 
 def run_episode(spec: EpisodeSpec | dict) -> dict:
@@ -461,18 +447,12 @@ def run_episode(spec: EpisodeSpec | dict) -> dict:
 
 
 # --- drake-prosthesis simulate ----------------------------------------------------------------
-def run_scenario_episode(scenario: Scenario, meshcat=None, record: Path | None = None,
-                         progress: bool = True):
-    """The ``simulate`` command's episode path: returns a ``simulate.RunResult``."""
-    from drake_prosthesis.simulation.run import RunResult, write_recording
-
-    if meshcat is not None and record is not None:
-        meshcat.StartRecording(set_visualizations_while_recording=False)
-    report, logs = episode_report(scenario, meshcat, progress)
-    if meshcat is not None and record is not None:
-        write_recording(meshcat, record)
+def run_episode_scenario(scenario: Scenario, meshcat=None, progress: bool = True) -> RunResult:
+    """The episode variant of :func:`~drake_prosthesis.simulation.run.run_scenario`: the report
+    of every trial, the signals of the last."""
+    report, last = episode_report(scenario, meshcat, progress)
     report["controller"] = scenario.episode.scheme
-    return RunResult(report, logs)
+    return dataclasses.replace(last, report=report)
 
 
 def plot_episode(result, out_dir: Path) -> list[Path]:
@@ -482,7 +462,7 @@ def plot_episode(result, out_dir: Path) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    logs = result.logs["logs"]
+    logs = result.signals
     fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
     a = logs["activation"]
     axes[0].plot(a.sample_times(), a.data()[0], label="flexor")
@@ -498,12 +478,12 @@ def plot_episode(result, out_dir: Path) -> list[Path]:
     axes[2].set_yticks(range(7))
     axes[2].set_yticklabels([s.name.lower() for s in SacState], fontsize=7)
     axes[2].set_ylabel("display")
-    axes[3].plot(result.logs["times"], result.logs["object_z"])
+    axes[3].plot(result.times, result.object_z)
     axes[3].set_ylabel("object z [m]")
     axes[3].set_xlabel("time [s]")
     for ax in axes:
         for k in ("lift_start", "rotate_start", "end"):
-            ax.axvline(result.logs["phases"][k], color="0.7", lw=0.8, ls="--")
+            ax.axvline(result.phases[k], color="0.7", lw=0.8, ls="--")
     r = result.report
     fig.suptitle(f"{r['scheme'].upper()} {r['object']} {r['approach']} (synthetic subject): "
                  f"success {r['success']}, attempts {r['attempts']}")

@@ -1,301 +1,59 @@
-"""Run one scenario: the scripted grasp of the simulation core, its report and plots."""
+"""Run one scenario: the one entry point for both variants, and what it writes.
+
+``run_scenario`` makes the scripted/episode choice once, from ``Scenario.variant``; the
+variants live in :mod:`.scripted` and :mod:`.episode`, what they share in :mod:`.common`.
+"""
 
 from __future__ import annotations
 
 import json
-import math
-import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-from pydrake.math import RigidTransform, RollPitchYaw
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
-from pydrake.trajectories import PiecewisePolynomial
-
-from drake_prosthesis.plant.objects import OBJECT_STATIC_FRICTION, get_object
-from drake_prosthesis.simulation.scenario import Scenario, scenario_to_dict
-from drake_prosthesis.simulation.station import Station, build_station
-from drake_prosthesis.metrics.assessment import assess_grasp
-from drake_prosthesis.systems.contact_monitor import DIGIT_NAMES, ContactForceMonitor
-from drake_prosthesis.plant.forearm import ForearmPlan, scripted_forearm
-from drake_prosthesis.systems.grasp_quality import GraspQuality, GraspQualityParams
-from drake_prosthesis.plant.prosthesis_hand import ContactMaterial
-from drake_prosthesis.systems.transmission import MOTOR_NAMES
-
-
-def combined_friction() -> float:
-    """Drake's combination 2 mu1 mu2 / (mu1 + mu2) of pad and object static friction."""
-    a, b = ContactMaterial().static_friction, OBJECT_STATIC_FRICTION
-    return 2 * a * b / (a + b)
-
-
-@dataclass
-class ScriptedDiagram:
-    diagram: object
-    station: Station
-    plan: ForearmPlan
-    loggers: dict
-    hand_command: PiecewisePolynomial
-
-
-def hand_command_trajectory(scenario: Scenario, plan: ForearmPlan) -> PiecewisePolynomial:
-    """[thumb closure, finger closure, wrist angle] over time: open, then close at the grasp."""
-    tc = plan.phases["reach_end"]
-    h = scenario.hand
-    w = math.radians(h.wrist_angle_deg)
-    times = [0.0, tc, tc + 0.01, plan.phases["end"] + 100.0]
-    values = np.array([
-        [0.0, 0.0, h.thumb_closure, h.thumb_closure],
-        [0.0, 0.0, h.finger_closure, h.finger_closure],
-        [w, w, w, w],
-    ])
-    return PiecewisePolynomial.FirstOrderHold(times, values)
-
-
-def build_scripted_diagram(scenario: Scenario, meshcat=None, controller: str = "python",
-                           monitors: bool = True) -> ScriptedDiagram:
-    """The station driven by the scenario's scripted forearm and hand commands, with loggers."""
-    station = build_station(scenario, meshcat=meshcat, controller=controller)
-    spec = get_object(scenario.object.name)
-    plan = scripted_forearm(scenario.forearm, scenario.object, spec, station.dims)
-    b = DiagramBuilder()
-    s = b.AddSystem(station.diagram)
-    fs = b.AddSystem(TrajectorySource(plan.trajectory, output_derivative_order=1))
-    fs.set_name("scripted_forearm")
-    b.Connect(fs.get_output_port(), s.GetInputPort("forearm_desired_state"))
-    cmd = hand_command_trajectory(scenario, plan)
-    hs = b.AddSystem(TrajectorySource(cmd))
-    hs.set_name("scripted_hand_command")
-    b.Connect(hs.get_output_port(), s.GetInputPort("hand_command"))
-    if controller == "python":
-        e = scenario.hand.effort_limit
-        eff = b.AddSystem(ConstantVectorSource([e, e, 1.0]))
-        b.Connect(eff.get_output_port(), s.GetInputPort("motor_effort_limit"))
-    period = 1.0 / scenario.outputs.log_rate
-    loggers = {
-        "state": LogVectorOutput(s.GetOutputPort("plant_state"), b, period),
-        "motor": LogVectorOutput(s.GetOutputPort("motor_state"), b, period),
-        "torque": LogVectorOutput(s.GetOutputPort("motor_torque"), b, period),
-        "command": LogVectorOutput(hs.get_output_port(), b, period),
-    }
-    if monitors:
-        qperiod = 1.0 / scenario.outputs.quality_rate
-        plant = station.plant
-        mon = b.AddSystem(ContactForceMonitor(plant, station.hand, station.object_body, period=qperiod))
-        b.Connect(s.GetOutputPort("contact_results"), mon.contact_port)
-        gq = b.AddSystem(GraspQuality(
-            plant, station.object_body, station.hand,
-            GraspQualityParams(rate_hz=scenario.outputs.quality_rate,
-                               friction_coefficient=combined_friction()),
-        ))
-        b.Connect(s.GetOutputPort("contact_results"), gq.get_input_port(0))
-        b.Connect(s.GetOutputPort("body_poses"), gq.get_input_port(1))
-        loggers["forces"] = LogVectorOutput(mon.get_output_port(0), b, qperiod)
-        loggers["epsilon"] = LogVectorOutput(gq.GetOutputPort("epsilon"), b, qperiod)
-    diagram = b.Build()
-    diagram.set_name("scripted_grasp")
-    return ScriptedDiagram(diagram, station, plan, loggers, cmd)
-
-
-def set_station_state(station: Station, scenario: Scenario, context, mount_q) -> None:
-    """Mount at ``mount_q``, hand open, object resting on the table at its placement."""
-    plant = station.plant
-    pc = plant.GetMyMutableContextFromRoot(context)
-    plant.SetPositions(pc, station.mount, mount_q)
-    spec = get_object(scenario.object.name)
-    o = scenario.object
-    X = RigidTransform(RollPitchYaw(0, 0, math.radians(o.yaw_deg)), [o.x, o.y, spec.height / 2 + 1e-4])
-    plant.SetFreeBodyPose(pc, station.object_body, X)
-    station.open_thumb(pc)
-
-
-def set_initial_state(sd: ScriptedDiagram, scenario: Scenario, context) -> None:
-    """Mount at the script's start, hand open, object resting on the table."""
-    set_station_state(sd.station, scenario, context, sd.plan.trajectory.value(0.0).ravel())
-
-
-@dataclass
-class RunResult:
-    report: dict
-    logs: dict = field(default_factory=dict)
-
-
-def _relative_poses(station: Station, states: np.ndarray):
-    plant = station.plant
-    ctx = plant.CreateDefaultContext()
-    palm = plant.GetBodyByName("palm", station.hand)
-    X_PO = np.zeros((states.shape[1], 4, 4))
-    z = np.zeros(states.shape[1])
-    for k in range(states.shape[1]):
-        plant.SetPositionsAndVelocities(ctx, states[:, k])
-        Xo = plant.EvalBodyPoseInWorld(ctx, station.object_body)
-        Xp = plant.EvalBodyPoseInWorld(ctx, palm)
-        X_PO[k] = (Xp.inverse() @ Xo).GetAsMatrix4()
-        z[k] = Xo.translation()[2]
-    return X_PO, z
+from drake_prosthesis.simulation.common import RunResult, write_recording
+from drake_prosthesis.simulation.scenario import Scenario
 
 
 def run_scenario(scenario: Scenario, meshcat=None, record: Path | None = None,
                  progress: bool = True, controller: str = "python", monitors: bool = True) -> RunResult:
-    """Simulate ``scenario`` and return its report (see README for the fields) and logs."""
-    if scenario.episode is not None:  # closed-loop episode (docs/control.md)
-        from drake_prosthesis.simulation.episode import run_scenario_episode
+    """Simulate ``scenario`` and return its report (README: report fields) and signals.
 
-        if controller != "python":
-            raise ValueError("closed-loop episodes run the station's python motor controller; use a "
-                             "scripted scenario (drake_prosthesis/diagrams/scripted_grasp.yaml) for "
-                             f"controller={controller!r}")
-        return run_scenario_episode(scenario, meshcat=meshcat, record=record, progress=progress)
-    sd = build_scripted_diagram(scenario, meshcat=meshcat, controller=controller, monitors=monitors)
-    sim = Simulator(sd.diagram)
-    ctx = sim.get_mutable_context()
-    set_initial_state(sd, scenario, ctx)
-    duration = scenario.duration if scenario.duration is not None else sd.plan.phases["end"] + 0.2
+    ``meshcat`` shows it live; with ``record`` the run is also written there as a standalone
+    HTML replay. ``controller`` (``python`` or ``cpp``, the motor controller's implementation)
+    and ``monitors`` (contact force and epsilon logs) apply to the scripted variant.
+    """
+    if scenario.variant == "episode" and controller != "python":
+        raise ValueError("closed-loop episodes run the station's python motor controller; use a "
+                         "scripted scenario (scripted_grasp) for "
+                         f"controller={controller!r}")
     if meshcat is not None and record is not None:
         meshcat.StartRecording(set_visualizations_while_recording=False)
-    sim.Initialize()
-    wall0 = time.perf_counter()
-    bar = None
-    if progress:
-        from tqdm import tqdm
+    if scenario.variant == "episode":
+        from drake_prosthesis.simulation.episode import run_episode_scenario
 
-        bar = tqdm(total=round(duration, 3), unit="sim s", desc="simulate", leave=False,
-                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
-    t = 0.0
-    chunk = 0.25
-    while t < duration - 1e-9:
-        t = min(t + chunk, duration)
-        sim.AdvanceTo(t)
-        if bar is not None:
-            bar.n = round(t, 3)
-            bar.refresh()
-    if bar is not None:
-        bar.close()
-    wall = time.perf_counter() - wall0
+        result = run_episode_scenario(scenario, meshcat=meshcat, progress=progress)
+    else:
+        from drake_prosthesis.simulation.scripted import run_scripted
+
+        result = run_scripted(scenario, meshcat=meshcat, progress=progress, controller=controller,
+                              monitors=monitors)
     if meshcat is not None and record is not None:
         write_recording(meshcat, record)
-
-    logs = {k: v.FindLog(sim.get_context()) for k, v in sd.loggers.items()}
-    states = logs["state"].data()
-    times = logs["state"].sample_times()
-    X_PO, z = _relative_poses(sd.station, states)
-    result = assess_grasp(times, X_PO, z, sd.plan.phases, scenario.forearm.lift_height)
-    forces = logs["forces"].data() if "forces" in logs else np.zeros((len(DIGIT_NAMES), 0))
-    eps = logs["epsilon"].data().ravel() if "epsilon" in logs else np.zeros(0)
-    eps_t = logs["epsilon"].sample_times() if "epsilon" in logs else np.zeros(0)
-    hold = (eps_t >= sd.plan.phases["lift_start"]) & (eps_t <= sd.plan.phases["hold_end"])
-    report = {
-        "scenario": scenario_to_dict(scenario),
-        "assessment": result.to_dict(),
-        "score": result.score,
-        "epsilon": {
-            "friction_coefficient": combined_friction(),
-            "mean_while_holding": float(eps[hold].mean()) if hold.any() else 0.0,
-            "max": float(eps.max()) if eps.size else 0.0,
-            "final": float(eps[-1]) if eps.size else 0.0,
-        },
-        "max_contact_force_N": {n: float(forces[i].max()) if forces.size else 0.0
-                                for i, n in enumerate(DIGIT_NAMES)},
-        "object_slip": {
-            "lifting_m": result.slip_lifting_m, "lifting_deg": result.slip_lifting_deg,
-            "rotating_m": result.slip_rotating_m, "rotating_deg": result.slip_rotating_deg,
-        },
-        "phases_s": sd.plan.phases,
-        "sim_time_s": float(duration),
-        "wall_time_s": float(wall),
-        "real_time_factor": float(duration / wall) if wall > 0 else float("inf"),
-        "controller": controller,
-    }
-    return RunResult(report, {"logs": logs, "times": times, "X_PO": X_PO, "object_z": z,
-                              "plan": sd.plan, "station": sd.station})
-
-
-def write_recording(meshcat, record: Path) -> None:
-    """Stop meshcat's recording and write it to ``record`` as a standalone HTML page."""
-    meshcat.StopRecording()
-    meshcat.PublishRecording()
-    Path(record).parent.mkdir(parents=True, exist_ok=True)
-    Path(record).write_text(meshcat.StaticHtml())
+    return result
 
 
 def write_outputs(result: RunResult, out_dir: Path, plots: bool = True) -> list[Path]:
     """Write report.json (and PNG plots) under ``out_dir``; returns the written paths."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    written = []
     path = out_dir / "report.json"
     tmp = path.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(result.report, indent=2, default=float))
     tmp.replace(path)
-    written.append(path)
-    if plots and "trials" in result.report:  # a closed-loop episode
-        from drake_prosthesis.simulation.episode import plot_episode
-
-        written += plot_episode(result, out_dir)
-    elif plots:
-        written += _plot(result, out_dir)
+    written = [path]
+    if plots:
+        if result.variant == "episode":
+            from drake_prosthesis.simulation.episode import plot_episode as plot
+        else:
+            from drake_prosthesis.simulation.scripted import plot_scripted as plot
+        written += plot(result, out_dir)
     return written
-
-
-def _plot(result: RunResult, out_dir: Path) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    logs = result.logs["logs"]
-    plan = result.logs["plan"]
-    station = result.logs["station"]
-    paths = []
-
-    def phases(ax):
-        for key in ("reach_end", "lift_start", "hold_end", "rotate_end"):
-            ax.axvline(plan.phases[key], color="0.7", lw=0.8, ls="--")
-
-    m = logs["motor"]
-    c = logs["command"]
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    for i, name in enumerate(MOTOR_NAMES[:2]):
-        travel = station.motors[name].travel_turns
-        axes[0].plot(m.sample_times(), m.data()[i], label=f"{name} position")
-        axes[0].plot(c.sample_times(), c.data()[i] * travel, ls=":", label=f"{name} command")
-    axes[0].set_ylabel("motor position [turns]")
-    axes[0].legend(fontsize=8)
-    for i, name in enumerate(MOTOR_NAMES):
-        axes[1].plot(m.sample_times(), m.data()[3 + i], label=name)
-    axes[1].set_ylabel("motor velocity [turns/s]")
-    axes[1].set_xlabel("time [s]")
-    axes[1].legend(fontsize=8)
-    for ax in axes:
-        phases(ax)
-    fig.suptitle("Motors (simulated)")
-    fig.tight_layout()
-    p = out_dir / "motors.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    paths.append(p)
-
-    def series(name, log, labels, ylabel, size):
-        fig, ax = plt.subplots(figsize=size)
-        data = log.data()
-        for i, label in enumerate(labels):
-            ax.plot(log.sample_times(), data[i], label=label)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel(ylabel)
-        if len(labels) > 1:
-            ax.legend(fontsize=8, ncol=3)
-        phases(ax)
-        fig.tight_layout()
-        path = out_dir / name
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
-
-    if "forces" in logs:
-        series("contact_forces.png", logs["forces"], DIGIT_NAMES, "contact force on object [N]", (8, 3.5))
-    if "epsilon" in logs:
-        series("epsilon.png", logs["epsilon"], ["epsilon"], "Ferrari-Canny epsilon (L1)", (8, 3))
-    return paths

@@ -164,7 +164,14 @@ class Scenario:
     """If given, a closed-loop episode (virtual user, sensors, controller) replaces the script."""
 
     @property
+    def variant(self) -> str:
+        """``episode`` (closed loop, with an ``episode`` section) or ``scripted``: which diagram
+        :func:`~drake_prosthesis.simulation.run.run_scenario` builds."""
+        return "scripted" if self.episode is None else "episode"
+
+    @property
     def step(self) -> float:
+        """The plant's time step, s."""
         if self.time_step is not None:
             return self.time_step
         return 0.002 if self.contact_mode == "fast" else 0.001

@@ -10,7 +10,7 @@
         |                                                               motor_torque (3)
         +--> CascadedMotorController (3 motors) --> Transmission (C++) --> hand actuation
 
-:func:`drake_prosthesis.simulation.run.build_scripted_diagram` adds the scripted forearm and hand
+:func:`drake_prosthesis.simulation.scripted.build_scripted_diagram` adds the scripted forearm and hand
 command of a scenario, the grasp-quality / contact-force monitor and the loggers, for
 ``drake-prosthesis simulate``.
 """

@@ -412,7 +412,7 @@ def contacts_from_state(station, state: np.ndarray):
 def robust_epsilon_at(station, state: np.ndarray, config: GeneratedGraspConfig, rng) -> dict:
     """Nominal and robust epsilon (thesis 3.1.4) of the contacts of a plant state."""
     from drake_prosthesis.metrics.epsilon import robust_epsilon
-    from drake_prosthesis.simulation.run import combined_friction
+    from drake_prosthesis.simulation.scripted import combined_friction
 
     mu = combined_friction()
     points, normals, pivot, project = contacts_from_state(station, state)
@@ -456,13 +456,12 @@ def execute_grasp(grasp: dict, config: GeneratedGraspConfig) -> dict:
         "wall_time_s": rep.get("wall_time_s"),
     })
     if row["score"] >= 1:  # grasped and lifted: quality of the contacts at the end of the hold
-        logs = result.logs
-        times = np.asarray(logs["times"])
+        times = np.asarray(result.times)
         t_end = float(rep["phases_s"]["hold_end"])
         k = max(int(np.searchsorted(times, t_end, side="right")) - 1, 0)
-        state = logs["logs"]["state"].data()[:, k]
+        state = result.signals["state"].data()[:, k]
         row["robust_epsilon"] = robust_epsilon_at(
-            logs["station"], state, config, _grasp_rng(config.seed + 1, grasp["key"]))
+            result.station, state, config, _grasp_rng(config.seed + 1, grasp["key"]))
         row["robust_epsilon"]["time_s"] = float(times[k])
     return row
 
