@@ -93,7 +93,7 @@ def build(sensors: bool, imu_params=None):
     start_q = grasp_q.copy()
     start_q[:3] -= 0.2 * X.rotation().col(2)
     start_q[2] += 0.05
-    task = virtual_user.VirtualUserTask(scheme="SAC", start_q=tuple(start_q), grasp_q=tuple(grasp_q),
+    task = virtual_user.VirtualUserTask(scheme="sac", start_q=tuple(start_q), grasp_q=tuple(grasp_q),
                                         open_loop_wait_s=0.5, hold_s=1.0)
     b = DiagramBuilder()
     st = b.AddSystem(station.diagram)

@@ -10,7 +10,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_prosthesis.systems.distance import (STATUS_DROPOUT, STATUS_OK, STATUS_OUT_OF_RANGE,
                                                DistanceSensorParams, add_distance_sensor)
-from drake_prosthesis.systems.virtual_user import add_forearm_rig
+from drake_prosthesis.testing import add_forearm_rig
 
 PALM_THICKNESS = 0.028
 BOX_TOP = 0.10  # a 0.2 m box centred at z = 0

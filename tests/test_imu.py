@@ -9,7 +9,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from drake_prosthesis.systems.imu import (SIDE, TOP, GestureDetectorParams, ImuParams, OrientationEstimator,
                                           add_imu, add_imu_gestures)
-from drake_prosthesis.systems.virtual_user import add_forearm_rig
+from drake_prosthesis.testing import add_forearm_rig
 
 START = np.array([0.0, 0.0, 0.3, 0.0, 0.0, np.pi])  # x, y, z, yaw, pitch, roll: palm down, level
 

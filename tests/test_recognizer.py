@@ -11,7 +11,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 from drake_prosthesis.systems.camera import ViewRenderer, add_palm_camera, object_labels
 from drake_prosthesis.systems.recognizer import (DEFAULT_CLASSES, UNKNOWN, CnnRecognizer,
                                                  ConfusionMatrixRecognizer, PalmCnnModel, RecognizerParams)
-from drake_prosthesis.systems.virtual_user import add_forearm_rig
+from drake_prosthesis.testing import add_forearm_rig
 
 HELD_OUT_SEED = 4242  # training used seeds 0 and 1000
 

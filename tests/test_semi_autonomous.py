@@ -6,9 +6,8 @@ from pydrake.systems.analysis import Simulator
 
 from drake_prosthesis.grasp_db import default_grasp_database, default_object_database
 from drake_prosthesis.systems.recognizer import DEFAULT_CLASSES
-from drake_prosthesis.systems.semi_autonomous import (
-    SacMessage, SacState, SemiAutonomousController, SemiAutonomousParams,
-)
+from drake_prosthesis.systems.display import HandState
+from drake_prosthesis.systems.semi_autonomous import SacMessage, SemiAutonomousController, SemiAutonomousParams
 from drake_prosthesis.systems.trajectory_source import GraspCommand, TrajectoryPhase
 
 DB, OBJECTS = default_grasp_database(), default_object_database()
@@ -17,7 +16,7 @@ DB, OBJECTS = default_grasp_database(), default_object_database()
 class Rig:
     """The controller alone, every input fixed; ``step`` advances time."""
 
-    def __init__(self, scheme="SAC", classes=DEFAULT_CLASSES, **kw):
+    def __init__(self, scheme="sac", classes=DEFAULT_CLASSES, **kw):
         self.classes = classes
         self.fsm = SemiAutonomousController(DB, OBJECTS, classes,
                                             SemiAutonomousParams(scheme=scheme, **kw))
@@ -45,7 +44,7 @@ class Rig:
 
     @property
     def state(self):
-        return SacState(int(self.out("state")[0]))
+        return HandState(int(self.out("state")[0]))
 
     def command(self, kind=0):
         c = list(self.inputs["command_counts"])
@@ -69,7 +68,7 @@ class Rig:
 def to_suggestion(r, name="tomato_soup_can", approach=0):
     r.step(approach=[approach])
     r.command()
-    assert r.state is SacState.RECOGNIZING
+    assert r.state is HandState.RECOGNIZING
     assert r.out("capture_request")[0] == 1  # one image was requested
     r.recognize(name)
     return r
@@ -77,7 +76,7 @@ def to_suggestion(r, name="tomato_soup_can", approach=0):
 
 def test_first_command_takes_an_image_and_the_recognised_object_is_suggested():
     r = to_suggestion(Rig())
-    assert r.state is SacState.SUGGESTING
+    assert r.state is HandState.SUGGESTING
     assert r.suggested() == ("tomato_soup_can", "top")
     assert r.out("grasp_index")[0] == DB.index("tomato_soup_can", "top")
     assert r.out("command")[0] == GraspCommand.OPEN  # nothing moves before the acceptance
@@ -102,35 +101,35 @@ def test_shake_switches_the_suggestion_then_later_aborts_and_opens():
     r = to_suggestion(Rig())
     first = r.suggested()[0]
     r.shake()
-    assert r.state is SacState.SUGGESTING
+    assert r.state is HandState.SUGGESTING
     second = r.suggested()[0]
     assert second != first and second in DB.objects()
     r.command()  # accept the switched suggestion
-    assert r.state is SacState.PRESHAPING
+    assert r.state is HandState.PRESHAPING
     assert r.out("command")[0] == GraspCommand.PRESHAPE
     assert r.out("grasp_index")[0] == DB.index(second, "top")
     r.step(0.3).shake()  # abort during the preshape
-    assert r.state is SacState.OPENING
+    assert r.state is HandState.OPENING
     assert r.out("command")[0] == GraspCommand.OPEN
     assert r.out("display")[3] == SacMessage.ABORTED
     r.step(1.0)
-    assert r.state is SacState.IDLE and r.suggested() == (None, None)
+    assert r.state is HandState.IDLE and r.suggested() == (None, None)
 
 
 def test_distance_trigger_fires_at_the_threshold():
     r = to_suggestion(Rig(distance_threshold_m=0.04))
     r.step(approach=[1]).command()
     r.step(0.3, distance=[0.05], distance_status=[0])
-    assert r.state is SacState.PRESHAPING
+    assert r.state is HandState.PRESHAPING
     r.step(0.1, distance=[0.041])
-    assert r.state is SacState.PRESHAPING
+    assert r.state is HandState.PRESHAPING
     r.step(0.02, distance=[0.039])
-    assert r.state is SacState.CLOSING
+    assert r.state is HandState.CLOSING
     assert r.out("command")[0] == GraspCommand.CLOSE
     r.step(0.1, trajectory_phase=[TrajectoryPhase.HOLDING])
-    assert r.state is SacState.HOLDING
+    assert r.state is HandState.HOLDING
     r.command()  # release
-    assert r.state is SacState.OPENING and r.out("command")[0] == GraspCommand.OPEN
+    assert r.state is HandState.OPENING and r.out("command")[0] == GraspCommand.OPEN
 
 
 def test_invalid_distance_readings_never_trigger():
@@ -138,20 +137,20 @@ def test_invalid_distance_readings_never_trigger():
     r.command()
     r.step(0.5, distance=[0.01], distance_status=[2])  # dropout holds an old reading
     r.step(0.2, distance=[np.nan], distance_status=[0])
-    assert r.state is SacState.PRESHAPING
+    assert r.state is HandState.PRESHAPING
 
 
 def _holding():
     r = to_suggestion(Rig())
     r.command().step(0.3, distance=[0.01], distance_status=[0])
     r.step(0.1, trajectory_phase=[TrajectoryPhase.HOLDING])
-    assert r.state is SacState.HOLDING
+    assert r.state is HandState.HOLDING
     return r
 
 def test_shake_aborts_a_held_grasp():
     r = _holding()
     r.shake()
-    assert r.state is SacState.OPENING
+    assert r.state is HandState.OPENING
 
 
 @pytest.mark.parametrize("answer, message", [(None, SacMessage.NOT_RECOGNIZED),
@@ -159,30 +158,30 @@ def test_shake_aborts_a_held_grasp():
 def test_recognition_failure_or_unknown_object_returns_to_idle(answer, message):
     r = Rig(classes=DEFAULT_CLASSES + ("unicorn",))  # a class without database grasps
     r.command().recognize(answer)
-    assert r.state is SacState.IDLE
+    assert r.state is HandState.IDLE
     assert r.out("display")[3] == message
     assert r.out("command")[0] == GraspCommand.OPEN
     r.command()  # the next command takes a new image
-    assert r.state is SacState.RECOGNIZING and r.out("capture_request")[0] == 2
+    assert r.state is HandState.RECOGNIZING and r.out("capture_request")[0] == 2
 
 
 def test_no_recognition_result_times_out():
     r = Rig(recognition_timeout_s=0.5)
     r.command().step(0.6)
-    assert r.state is SacState.IDLE and r.out("display")[3] == SacMessage.RECOGNITION_TIMEOUT
+    assert r.state is HandState.IDLE and r.out("display")[3] == SacMessage.RECOGNITION_TIMEOUT
 
 
 def test_sap_closes_only_while_the_flexor_is_held():
-    r = to_suggestion(Rig("SAP"))
+    r = to_suggestion(Rig("sap"))
     r.step(emg_active=[1, 0]).command()  # the accept contraction is still held
     r.step(0.2)
-    assert r.state is SacState.PRESHAPING  # holding the accept contraction does not close
+    assert r.state is HandState.PRESHAPING  # holding the accept contraction does not close
     r.step(0.1, emg_active=[0, 0], distance=[0.01], distance_status=[0])
-    assert r.state is SacState.PRESHAPING  # SAP ignores the distance sensor
+    assert r.state is HandState.PRESHAPING  # SAP ignores the distance sensor
     r.step(0.1, emg_active=[1, 0])
-    assert r.state is SacState.CLOSING and r.out("closing_rate")[0] == 1.0
+    assert r.state is HandState.CLOSING and r.out("closing_rate")[0] == 1.0
     r.step(0.1, emg_active=[0, 0])
-    assert r.state is SacState.CLOSING and r.out("closing_rate")[0] == 0.0  # paused
+    assert r.state is HandState.CLOSING and r.out("closing_rate")[0] == 0.0  # paused
     r.step(0.1, emg_active=[1, 0])
     assert r.out("closing_rate")[0] == 1.0
 
@@ -202,9 +201,9 @@ def test_a_too_close_reading_triggers_the_closing():
     r = to_suggestion(Rig())
     r.command()
     r.step(0.5, distance=[0.3], distance_status=[STATUS_OUT_OF_RANGE])
-    assert r.state is SacState.PRESHAPING
+    assert r.state is HandState.PRESHAPING
     r.step(0.1, distance=[0.01], distance_status=[STATUS_TOO_CLOSE])
-    assert r.state is SacState.CLOSING
+    assert r.state is HandState.CLOSING
 
 
 
@@ -215,9 +214,9 @@ def test_object_lost_while_holding_opens_the_hand():
 
     r = _holding()
     r.step(0.2, distance=[0.35], distance_status=[0])
-    assert r.state is SacState.HOLDING  # not yet: 0.3 s
+    assert r.state is HandState.HOLDING  # not yet: 0.3 s
     r.step(0.2, distance=[1.2], distance_status=[STATUS_OUT_OF_RANGE])
-    assert r.state is SacState.OPENING
+    assert r.state is HandState.OPENING
     assert SacMessage(int(r.out("display")[3])) is SacMessage.OBJECT_LOST
     assert r.out("command")[0] == GraspCommand.OPEN
 
@@ -231,4 +230,4 @@ def test_a_held_object_and_sensor_dropouts_never_count_as_lost():
     r.step(0.2, distance=[0.3], distance_status=[0])
     r.step(0.2, distance=[0.02], distance_status=[0])  # seen again before 0.3 s
     r.step(0.2, distance=[0.3], distance_status=[0])
-    assert r.state is SacState.HOLDING
+    assert r.state is HandState.HOLDING

@@ -9,7 +9,7 @@ from pydrake.systems.analysis import Simulator
 from drake_prosthesis.systems.sequential_control import (
     CscMode, SequentialControlParams, SequentialController,
 )
-from drake_prosthesis.systems.virtual_user import Display
+from drake_prosthesis.systems.display import HandState
 
 
 class Rig:
@@ -76,14 +76,14 @@ def test_no_mode_feedback_and_holding_is_what_the_user_sees():
     r = Rig(travel_turns=travel)
     r.c.GetInputPort("motor_state").FixValue(r.ctx, np.zeros(6))
     r.co()  # wrist mode: the display does not say so
-    assert r.out("display")[0] == Display.IDLE
+    assert r.out("display")[0] == HandState.IDLE
     r.co()
     # fingers blocked at 40 % closure, not moving: the target may lead by max_lead only
     blocked = np.array([0.3, 0.4 * travel[1], 0.25, 0, 0, 0])
     r.c.GetInputPort("motor_state").FixValue(r.ctx, blocked)
     r.step(1.0, emg_active=[1, 0])
     assert r.out("hand_command")[1] == pytest.approx(0.4 + 0.15, abs=1e-6)
-    assert r.out("display")[0] == Display.HOLDING
+    assert r.out("display")[0] == HandState.HOLDING
     r.step(0.05, emg_active=[0, 1])  # opening starts at once
     assert r.out("hand_command")[1] < 0.55
 

@@ -9,8 +9,10 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from drake_prosthesis.systems.emg import EmgDecoderParams, EmgSource, add_emg, run_calibration_protocol
 from drake_prosthesis.systems.imu import add_imu, add_imu_gestures
-from drake_prosthesis.systems.virtual_user import (Display, SubjectDistribution, SubjectParams, VirtualUser,
-                                                   VirtualUserTask, add_forearm_rig)
+from drake_prosthesis.systems.display import HandState
+from drake_prosthesis.systems.virtual_user import (SubjectDistribution, SubjectParams, VirtualUser,
+                                                   VirtualUserTask)
+from drake_prosthesis.testing import add_forearm_rig
 
 GRASP = (0.35, 0.0, 0.2, 0.0, 0.0, np.pi)
 SUBJECT = SubjectParams(reaction_time_s=0.3, reach_duration_s=0.8, seed=5)
@@ -60,7 +62,7 @@ def action_end(user, log, name):
 
 
 def test_sac_reaches_target_and_issues_two_flexor_pulses():
-    task = VirtualUserTask(scheme="SAC", grasp_q=GRASP, hold_s=0.5, open_loop_wait_s=0.6)
+    task = VirtualUserTask(scheme="sac", grasp_q=GRASP, hold_s=0.5, open_loop_wait_s=0.6)
     user, log = episode(task)
     assert log[-1]["idx"] == -1, "script did not finish"
     assert log[-1]["counts"].tolist() == [2, 0, 0]
@@ -73,13 +75,13 @@ def test_sac_reaches_target_and_issues_two_flexor_pulses():
 
 
 def test_sap_holds_the_flexor_to_close():
-    task = VirtualUserTask(scheme="SAP", grasp_q=GRASP, hold_s=0.3, open_loop_wait_s=0.6)
+    task = VirtualUserTask(scheme="sap", grasp_q=GRASP, hold_s=0.3, open_loop_wait_s=0.6)
     user, log = episode(task)
     assert log[-1]["counts"].tolist() == [3, 0, 0]
 
 
 def test_csc_switches_mode_by_co_contraction_and_holds_each_muscle():
-    task = VirtualUserTask(scheme="CSC", grasp_q=GRASP, hold_s=0.3, csc_wrist_rotation_s=0.8)
+    task = VirtualUserTask(scheme="csc", grasp_q=GRASP, hold_s=0.3, csc_wrist_rotation_s=0.8)
     user, log = episode(task)
     # wrist (extensor hold), close (flexor hold), two co-contractions for the mode switches.
     assert log[-1]["counts"].tolist() == [1, 1, 2]
@@ -87,11 +89,11 @@ def test_csc_switches_mode_by_co_contraction_and_holds_each_muscle():
 
 def test_user_reacts_to_display_shakes_off_a_wrong_suggestion_and_waits_for_the_grasp():
     s = SUBJECT
-    task = VirtualUserTask(scheme="SAC", grasp_q=GRASP, hold_s=0.3, object_class=3)
+    task = VirtualUserTask(scheme="sac", grasp_q=GRASP, hold_s=0.3, object_class=3)
     t_suggest, t_fixed, t_hold = 2.5, 3.2, 7.0
     # display rows: state, suggested object, approach, message (the SAC controller's layout)
     display = ([0.0, t_suggest, t_fixed, t_hold, 60.0],
-               [Display.IDLE, Display.SUGGESTING, Display.SUGGESTING, Display.HOLDING, Display.HOLDING],
+               [HandState.IDLE, HandState.SUGGESTING, HandState.SUGGESTING, HandState.HOLDING, HandState.HOLDING],
                [-1, 5, 3, 3, 3], [0, 0, 0, 0, 0], [0, 0, 0, 0, 0])
     user, log = episode(task, display=display, with_imu=True)
     # One shake (seen by the IMU gesture detector), then the accept pulse after a second look.
@@ -109,11 +111,11 @@ def test_user_reacts_to_display_shakes_off_a_wrong_suggestion_and_waits_for_the_
 
 def test_user_takes_a_new_image_when_recognition_fails():
     s = SUBJECT
-    task = VirtualUserTask(scheme="SAC", grasp_q=GRASP, hold_s=0.2)
+    task = VirtualUserTask(scheme="sac", grasp_q=GRASP, hold_s=0.2)
     # RECOGNIZING after the first trigger, back to IDLE (not recognised) at 3.0 s, then a suggestion.
     display = ([0.0, 2.2, 3.0, 5.5, 9.0, 60.0],
-               [Display.IDLE, Display.RECOGNIZING, Display.IDLE, Display.SUGGESTING, Display.HOLDING,
-                Display.HOLDING],
+               [HandState.IDLE, HandState.RECOGNIZING, HandState.IDLE, HandState.SUGGESTING, HandState.HOLDING,
+                HandState.HOLDING],
                [-1, -1, -1, 2, 2, 2], [0, 0, 0, 0, 0, 0], [0, 0, 1, 0, 0, 0])
     user, log = episode(task, display=display, t_end=14.0)
     # trigger, new trigger after the failure, accept.
@@ -135,7 +137,7 @@ def test_subjects_are_seeded_and_varied():
 
 
 def test_mistakes_add_unintended_contractions():
-    task = VirtualUserTask(scheme="SAC", grasp_q=GRASP, hold_s=0.3, open_loop_wait_s=0.6)
+    task = VirtualUserTask(scheme="sac", grasp_q=GRASP, hold_s=0.3, open_loop_wait_s=0.6)
     clumsy = SubjectParams(reaction_time_s=0.3, reach_duration_s=0.8, seed=5, unintended_contractions_per_min=20.0)
     user = VirtualUser(task, clumsy, horizon_s=12.0)
     assert len(user.mistakes) > 0
@@ -148,11 +150,11 @@ def test_mistakes_add_unintended_contractions():
 
 def test_csc_user_holds_the_flexor_until_the_display_shows_holding():
     s = SUBJECT
-    task = VirtualUserTask(scheme="CSC", grasp_q=GRASP, hold_s=0.2, close_hold_max_s=5.0)
+    task = VirtualUserTask(scheme="csc", grasp_q=GRASP, hold_s=0.2, close_hold_max_s=5.0)
     user = VirtualUser(task, s)
     assert user.GetInputPort("display").size() == 2          # the CSC controller's [code, 1]
     t_hold = 3.5
-    display = ([0.0, t_hold, 60.0], [Display.IDLE, Display.HOLDING, Display.HOLDING], [1, 1, 1])
+    display = ([0.0, t_hold, 60.0], [HandState.IDLE, HandState.HOLDING, HandState.HOLDING], [1, 1, 1])
     user, log = episode(task, display=display, t_end=9.0)
     t_close = action_end(user, log, "hold:close")
     assert t_hold + s.reaction_time_s <= t_close < t_hold + s.reaction_time_s + 0.2
@@ -174,7 +176,7 @@ def test_csc_reach_runs_along_the_palm_normal_the_hand_has_at_the_grasp():
     off = np.radians(20.0)
     grasp = np.array(GRASP, float)
     grasp[5] += off
-    task = VirtualUserTask(scheme="CSC", start_q=tuple(grasp + [0.0, 0.0, 0.1, 0, 0, 0]), grasp_q=tuple(grasp),
+    task = VirtualUserTask(scheme="csc", start_q=tuple(grasp + [0.0, 0.0, 0.1, 0, 0, 0]), grasp_q=tuple(grasp),
                            forearm_roll_offset_rad=off, csc_wrist_rotation_s=0.3)
     user = VirtualUser(task, SUBJECT)
     ctx = user.CreateDefaultContext()

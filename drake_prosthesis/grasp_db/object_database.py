@@ -28,10 +28,10 @@ from typing import Iterator
 import yaml
 
 from drake_prosthesis.errors import UserError
+from drake_prosthesis.vocabulary import APPROACHES
 
 FORMAT = "drake_prosthesis.object_database"
 FORMAT_VERSION = 1
-APPROACHES = ("top", "side")
 DEFAULT_PATH = Path(__file__).with_name("object_database.yaml")
 
 _REQUIRED = ("name", "class", "model", "fragility", "approaches")

@@ -42,10 +42,11 @@ from drake_prosthesis.systems import camera, distance, emg, imu
 from drake_prosthesis.metrics.assessment import assess_grasp
 from drake_prosthesis.plant.forearm import mount_positions, palm_grasp_pose
 from drake_prosthesis.systems.recognizer import DEFAULT_CLASSES, ConfusionMatrixRecognizer, RecognizerParams
-from drake_prosthesis.systems.semi_autonomous import (APPROACH_NAMES, SacMessage, SacState,
-                                                      SemiAutonomousController, SemiAutonomousParams)
+from drake_prosthesis.systems.display import HandState
+from drake_prosthesis.systems.semi_autonomous import SacMessage, SemiAutonomousController, SemiAutonomousParams
 from drake_prosthesis.systems.sequential_control import SequentialControlParams, SequentialController
 from drake_prosthesis.systems.trajectory_source import SynergyTrajectorySource
+from drake_prosthesis.vocabulary import APPROACHES
 from drake_prosthesis.systems.virtual_user import (SubjectParams, VirtualUser, VirtualUserTask,
                                                    subject_distribution)
 
@@ -188,11 +189,11 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
     station = build_station(scenario, meshcat=meshcat)
     plant, hand = station.plant, station.hand
     grasp_q, start_q = _grasp_poses(scenario, station)
-    scheme = ep.scheme.upper()
+    scheme = ep.scheme
     wrist_s, wrist_ch, off = 0.0, "extensor", 0.0
     csc_params = SequentialControlParams(
         travel_turns=(station.motors["thumb"].travel_turns, station.motors["fingers"].travel_turns))
-    if scheme == "CSC" and ep.csc_forearm_roll_deg != 0.0:
+    if scheme == "csc" and ep.csc_forearm_roll_deg != 0.0:
         off = math.radians(ep.csc_forearm_roll_deg)
         grasp_q[5] += off
         start_q[5] += off
@@ -208,7 +209,7 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
                            lift_height_m=f.lift_height, rotate_deg=f.rotate_angle_deg,
                            hold_s=f.hold_duration, trigger="flexor", csc_wrist_rotation_s=wrist_s,
                            csc_wrist_channel=wrist_ch, forearm_roll_offset_rad=off,
-                           object_class=classes.index(name) if scheme != "CSC" else -1)
+                           object_class=classes.index(name) if scheme != "csc" else -1)
 
     b = DiagramBuilder()
     st = b.AddSystem(station.diagram)
@@ -232,7 +233,7 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
 
     loggers = {}
     period = 1.0 / scenario.outputs.log_rate
-    if scheme in ("SAC", "SAP"):
+    if scheme in ("sac", "sap"):
         query = st.GetOutputPort("query_object")
         tof = distance.add_distance_sensor(b, plant, station.scene_graph, plant.GetFrameByName("tof_sensor", hand),
                                            distance.DistanceSensorParams(seed=seed), query_port=query)
@@ -353,11 +354,11 @@ def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bo
     out["faults"] = _fault_summary(logs)
     if ep.scheme in ("sac", "sap"):
         m = ed.controller.memory(sim.get_context())
-        obj, appr = (ed.controller.candidates[m.candidate], APPROACH_NAMES[m.approach]) \
+        obj, appr = (ed.controller.candidates[m.candidate], APPROACHES[m.approach]) \
             if m.candidate >= 0 and m.approach >= 0 else (None, None)
         out["controller"] = {
-            "states": [[tt, SacState(s).name] for tt, s in m.history],
-            "final_state": SacState(m.state).name, "message": SacMessage(m.message).name,
+            "states": [[tt, HandState(s).name] for tt, s in m.history],
+            "final_state": HandState(m.state).name, "message": SacMessage(m.message).name,
             "state_durations_s": _state_durations(m.history, out["sim_time_s"]),
             "object_lost_at_s": m.object_lost_at if m.object_lost_at >= 0 else None,
             "executed_object": obj, "executed_approach": appr, "images_taken": int(m.captures)}
@@ -374,7 +375,7 @@ def _state_durations(history: list, end: float) -> dict:
     """Seconds spent in each controller state, from its (time, state) transitions."""
     out: dict[str, float] = {}
     for (t0, state), nxt in zip(history, history[1:] + [(end, None)]):
-        name = SacState(state).name
+        name = HandState(state).name
         out[name] = round(out.get(name, 0.0) + max(0.0, nxt[0] - t0), 4)
     return out
 
@@ -476,7 +477,7 @@ def plot_episode(result, out_dir: Path) -> list[Path]:
     d = logs["display"]
     axes[2].step(d.sample_times(), d.data()[0], where="post")
     axes[2].set_yticks(range(7))
-    axes[2].set_yticklabels([s.name.lower() for s in SacState], fontsize=7)
+    axes[2].set_yticklabels([s.name.lower() for s in HandState], fontsize=7)
     axes[2].set_ylabel("display")
     axes[3].plot(result.times, result.object_z)
     axes[3].set_ylabel("object z [m]")

@@ -15,13 +15,12 @@ from typing import Optional
 
 from drake_prosthesis.errors import UserError
 from drake_prosthesis.yaml_schema import check_against_schema
+from drake_prosthesis.vocabulary import APPROACHES, CONTACT_MODES, SCHEMES
 
-CONTACT_MODES = ("fast", "fidelity")
 VALIDATED_STEPS_S = {"fast": (0.0005, 0.002), "fidelity": (0.001, 0.002)}
 """Plant steps (s, inclusive) over which the step-convergence criteria were shown for the
 default episode and the scripted grasp (docs/physics.md, ``benchmarks/convergence.py``); a
 ``time_step`` outside them runs, with a warning."""
-APPROACHES = ("side", "top")
 
 
 @dataclass
@@ -99,7 +98,6 @@ class Outputs:
     """Hz, evaluation rate of grasp quality and contact forces."""
 
 
-EPISODE_SCHEMES = ("sac", "sap", "csc")
 EPISODE_SUBJECTS = ("typical", "sampled")
 
 
@@ -275,8 +273,8 @@ def validate_scenario(s: Scenario) -> Scenario:
 
 
 def _validate_episode(e: EpisodeConfig) -> None:
-    if e.scheme not in EPISODE_SCHEMES:
-        raise UserError(f"episode.scheme: must be one of {EPISODE_SCHEMES}, got {e.scheme!r}")
+    if e.scheme not in SCHEMES:
+        raise UserError(f"episode.scheme: must be one of {SCHEMES}, got {e.scheme!r}")
     if e.approach not in APPROACHES:
         raise UserError(f"episode.approach: must be one of {APPROACHES}, got {e.approach!r}")
     if e.subject not in EPISODE_SUBJECTS:

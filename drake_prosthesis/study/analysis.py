@@ -21,6 +21,8 @@ from collections import defaultdict
 
 import numpy as np
 
+from drake_prosthesis.vocabulary import SCHEME_LABELS
+
 # Thesis 5.4.2 (20 able-bodied human subjects; Starke, Weiner et al. 2022). One place for them.
 THESIS_5_4_2 = {
     "subjects": 20,
@@ -40,7 +42,6 @@ THESIS_5_4_2 = {
                 "easier with SAC, fizzy tablets top harder with SAP, lemon harder with SAC",
 }
 
-SCHEME_LABELS = {"csc": "CSC", "sac": "SAC", "sap": "SAP"}
 METRICS = ("grasp_time_s", "emg_commands", "integrated_emg_mVs", "workload_proxy", "attempts")
 
 

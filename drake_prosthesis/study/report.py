@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from drake_prosthesis.errors import UserError
-from drake_prosthesis.study.analysis import SCHEME_LABELS, THESIS_5_4_2, analyze
+from drake_prosthesis.study.analysis import THESIS_5_4_2, analyze
+from drake_prosthesis.vocabulary import SCHEME_LABELS
 from drake_prosthesis.study.results import ResultStore
 from drake_prosthesis.study.runner import rows_from_records
 

@@ -28,10 +28,8 @@ import numpy as np
 
 from drake_prosthesis.errors import UserError
 from drake_prosthesis.yaml_schema import check_against_schema
+from drake_prosthesis.vocabulary import APPROACHES, CONTACT_MODES, SCHEMES
 
-SCHEMES = ("csc", "sac", "sap")
-APPROACHES = ("top", "side")
-CONTACT_MODES = ("fast", "fidelity")
 SCHEME_ORDERS = ("counterbalanced", "fixed", "random")
 OBJECT_ORDERS = ("random", "fixed")
 DEFAULT_EPISODE_FUNCTION = "drake_prosthesis.study.episodes:run_study_episode"

@@ -12,11 +12,11 @@ roll compensation) --distance below the threshold (SAC) / flexor held (SAP)--> `
 (release)--> ``OPENING`` --> ``IDLE``. A shake after the acceptance aborts at any time:
 ``OPENING`` (hand relaxed open), then ``IDLE``; the user starts again with a new image.
 
-SAP (``scheme="SAP"``) differs only in the closing: it starts when the flexor is contracted
+SAP (``scheme="sap"``) differs only in the closing: it starts when the flexor is contracted
 (after the accept contraction has been released once) and advances only while the flexor is
 active: the controller's ``closing_rate`` output is 1 while it is active and 0 otherwise.
 
-The state codes equal :class:`~drake_prosthesis.systems.virtual_user.Display` codes, so the
+The state codes equal :class:`~drake_prosthesis.systems.display.HandState` codes, so the
 ``display`` output (the hand's back display) can be read by the virtual user directly.
 
 Defined behaviour on failures (the ``message`` field of ``display``):
@@ -48,14 +48,13 @@ from pydrake.systems.framework import Context, LeafSystem, State
 
 from drake_prosthesis.systems.distance import STATUS_DROPOUT, STATUS_OUT_OF_RANGE, USABLE_STATUS
 from drake_prosthesis.systems.trajectory_source import GraspCommand, TrajectoryPhase
-from drake_prosthesis.systems.virtual_user import Display
+from drake_prosthesis.vocabulary import APPROACHES, SEMI_AUTONOMOUS_SCHEMES
+from drake_prosthesis.systems.display import HandState
 
-APPROACH_NAMES = ("top", "side")
 """Approach codes: 0 top (``GestureDetector.TOP``), 1 side."""
 
 
 # Controller states: the codes the hand's display shows and the virtual user reads.
-SacState = Display
 
 
 class SacMessage(IntEnum):
@@ -71,7 +70,6 @@ class SacMessage(IntEnum):
     OBJECT_LOST = 7
 
 
-SCHEMES = ("SAC", "SAP")
 TRIGGERS = ("any", "flexor", "extensor", "co")
 
 
@@ -82,7 +80,7 @@ class SemiAutonomousParams:
     Attributes
     ----------
     scheme : str
-        ``"SAC"`` (distance-triggered automatic closing) or ``"SAP"`` (flexor-driven closing).
+        ``"sac"`` (distance-triggered automatic closing) or ``"sap"`` (flexor-driven closing).
     period : float
         Update period.
     distance_threshold_m : float
@@ -107,7 +105,7 @@ class SemiAutonomousParams:
         front of the palm; dropouts count neither way. ``object_lost_distance_m = inf`` disables.
     """
 
-    scheme: str = "SAC"
+    scheme: str = "sac"
     period: float = 0.01
     distance_threshold_m: float = 0.04
     min_preshape_s: float = 0.1
@@ -121,8 +119,8 @@ class SemiAutonomousParams:
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first bad field."""
-        if self.scheme not in SCHEMES:
-            raise ValueError(f"SemiAutonomousParams.scheme must be one of {SCHEMES}, got {self.scheme!r}")
+        if self.scheme not in SEMI_AUTONOMOUS_SCHEMES:
+            raise ValueError(f"SemiAutonomousParams.scheme must be one of {SEMI_AUTONOMOUS_SCHEMES}, got {self.scheme!r}")
         if self.trigger not in TRIGGERS:
             raise ValueError(f"SemiAutonomousParams.trigger must be one of {TRIGGERS}, got {self.trigger!r}")
         for name in ("period", "distance_threshold_m", "recognition_timeout_s", "suggestion_timeout_s"):
@@ -141,7 +139,7 @@ class SemiAutonomousParams:
 class _Memory:
     """The FSM's abstract state."""
 
-    state: int = SacState.IDLE
+    state: int = HandState.IDLE
     t_enter: float = 0.0
     message: int = SacMessage.NONE
     candidate: int = -1          # index into the controller's candidate list
@@ -198,7 +196,7 @@ class SemiAutonomousController(LeafSystem):
     ------------
     grasp_index : (1,) -> trajectory source; command : (1,) ``GraspCommand`` -> trajectory
     source; closing_rate : (1,) -> trajectory source; capture_request : (1,) counter -> palm
-    camera; display : (4,) [state (``SacState`` = ``Display`` code), suggested object (index
+    camera; display : (4,) [state (``HandState`` code), suggested object (index
     into ``class_names``, -1), approach (0 top, 1 side, -1), ``SacMessage``]; state : (1,).
     """
 
@@ -213,9 +211,9 @@ class SemiAutonomousController(LeafSystem):
         self.candidates = [n for n in self.class_names if grasp_db.approaches(n)]
         self._grasps = {}
         for n in self.candidates:
-            allowed = [a for a in APPROACH_NAMES if grasp_db.index(n, a) >= 0
+            allowed = [a for a in APPROACHES if grasp_db.index(n, a) >= 0
                        and (n not in object_db or object_db[n].allows(a))]
-            self._grasps[n] = {APPROACH_NAMES.index(a): grasp_db.index(n, a) for a in allowed}
+            self._grasps[n] = {APPROACHES.index(a): grasp_db.index(n, a) for a in allowed}
 
         self._counts = self.DeclareVectorInputPort("command_counts", 3)
         self._active = self.DeclareVectorInputPort("emg_active", 2)
@@ -258,7 +256,7 @@ class SemiAutonomousController(LeafSystem):
         m = self.memory(context)
         if m.candidate < 0:
             return None, None
-        return self.candidates[m.candidate], (APPROACH_NAMES[m.approach] if m.approach >= 0 else None)
+        return self.candidates[m.candidate], (APPROACHES[m.approach] if m.approach >= 0 else None)
 
     # -- helpers -----------------------------------------------------------------------------
     @staticmethod
@@ -274,12 +272,12 @@ class SemiAutonomousController(LeafSystem):
             return float(counts.sum())
         return float(counts[{"flexor": 0, "extensor": 1, "co": 2}[t]])
 
-    def _enter(self, m: _Memory, state: SacState, t: float, message: SacMessage = SacMessage.NONE):
+    def _enter(self, m: _Memory, state: HandState, t: float, message: SacMessage = SacMessage.NONE):
         m.state, m.t_enter, m.message = int(state), t, int(message)
         m.history.append((round(t, 4), int(state)))
-        if state in (SacState.IDLE, SacState.OPENING):
+        if state in (HandState.IDLE, HandState.OPENING):
             m.command, m.closing_rate, m.sap_armed = int(GraspCommand.OPEN), 0.0, False
-            if state is SacState.IDLE:
+            if state is HandState.IDLE:
                 m.candidate, m.approach, m.grasp_index = -1, -1, -1
 
     def _object_lost(self, m: _Memory, context: Context, t: float) -> bool:
@@ -323,34 +321,34 @@ class SemiAutonomousController(LeafSystem):
         m.seen_commands, m.seen_shakes = max(total, m.seen_commands), max(shakes, m.seen_shakes)
         active = self._read(self._active, context, np.zeros(2))
         flexor = bool(active[0] > 0.5)
-        s = SacState(m.state)
+        s = HandState(m.state)
         dt_state = t - m.t_enter
 
-        if s is SacState.IDLE:
+        if s is HandState.IDLE:
             if command:
                 m.captures += 1
                 m.accepted_commands += 1
                 m.seen_recognitions = float(self._read(self._nrec, context, [0.0])[0])
-                self._enter(m, SacState.RECOGNIZING, t)
-        elif s is SacState.RECOGNIZING:
+                self._enter(m, HandState.RECOGNIZING, t)
+        elif s is HandState.RECOGNIZING:
             n = float(self._read(self._nrec, context, [m.seen_recognitions])[0])
             if shake:
-                self._enter(m, SacState.IDLE, t, SacMessage.ABORTED)
+                self._enter(m, HandState.IDLE, t, SacMessage.ABORTED)
             elif n > m.seen_recognitions:
                 m.seen_recognitions = n
                 k = int(round(float(self._read(self._class, context, [-1.0])[0])))
                 name = self.class_names[k] if 0 <= k < len(self.class_names) else None
                 if name is None:
-                    self._enter(m, SacState.IDLE, t, SacMessage.NOT_RECOGNIZED)
+                    self._enter(m, HandState.IDLE, t, SacMessage.NOT_RECOGNIZED)
                 elif name not in self._grasps:
-                    self._enter(m, SacState.IDLE, t, SacMessage.NO_GRASP)
+                    self._enter(m, HandState.IDLE, t, SacMessage.NO_GRASP)
                 else:
                     m.candidate = self.candidates.index(name)
                     self._suggest(m, float(self._read(self._approach, context, [-1.0])[0]))
-                    self._enter(m, SacState.SUGGESTING, t)
+                    self._enter(m, HandState.SUGGESTING, t)
             elif dt_state >= p.recognition_timeout_s:
-                self._enter(m, SacState.IDLE, t, SacMessage.RECOGNITION_TIMEOUT)
-        elif s is SacState.SUGGESTING:
+                self._enter(m, HandState.IDLE, t, SacMessage.RECOGNITION_TIMEOUT)
+        elif s is HandState.SUGGESTING:
             if shake:  # switch the suggested object
                 m.candidate = (m.candidate + 1) % len(self.candidates)
                 m.approach = -1
@@ -359,43 +357,43 @@ class SemiAutonomousController(LeafSystem):
                 m.accepted_commands += 1
                 m.command = int(GraspCommand.PRESHAPE)
                 m.sap_armed = False
-                self._enter(m, SacState.PRESHAPING, t)
+                self._enter(m, HandState.PRESHAPING, t)
             elif dt_state >= p.suggestion_timeout_s:
-                self._enter(m, SacState.IDLE, t, SacMessage.TIMEOUT)
-        elif s is SacState.PRESHAPING:
+                self._enter(m, HandState.IDLE, t, SacMessage.TIMEOUT)
+        elif s is HandState.PRESHAPING:
             if shake:
-                self._enter(m, SacState.OPENING, t, SacMessage.ABORTED)
-            elif p.scheme == "SAC":
+                self._enter(m, HandState.OPENING, t, SacMessage.ABORTED)
+            elif p.scheme == "sac":
                 d = self._read(self._dist, context, [math.inf])[0]
                 ok = self._read(self._dist_status, context, [0.0])[0] in USABLE_STATUS
                 if ok and d < p.distance_threshold_m and dt_state >= p.min_preshape_s:
                     m.command, m.closing_rate = int(GraspCommand.CLOSE), 1.0
-                    self._enter(m, SacState.CLOSING, t)
+                    self._enter(m, HandState.CLOSING, t)
             else:  # SAP: a new flexor contraction starts the closing
                 if not flexor:
                     m.sap_armed = True
                 elif m.sap_armed:
                     m.command, m.closing_rate = int(GraspCommand.CLOSE), 1.0
-                    self._enter(m, SacState.CLOSING, t)
-        elif s is SacState.CLOSING:
+                    self._enter(m, HandState.CLOSING, t)
+        elif s is HandState.CLOSING:
             if shake:
-                self._enter(m, SacState.OPENING, t, SacMessage.ABORTED)
+                self._enter(m, HandState.OPENING, t, SacMessage.ABORTED)
             else:
-                if p.scheme == "SAP":
+                if p.scheme == "sap":
                     m.closing_rate = 1.0 if flexor else 0.0
                 phase = self._read(self._phase, context, [-1.0])[0]
                 if phase == TrajectoryPhase.HOLDING:
-                    self._enter(m, SacState.HOLDING, t)
-        elif s is SacState.HOLDING:
+                    self._enter(m, HandState.HOLDING, t)
+        elif s is HandState.HOLDING:
             if shake and p.abort_in_holding:
-                self._enter(m, SacState.OPENING, t, SacMessage.ABORTED)
+                self._enter(m, HandState.OPENING, t, SacMessage.ABORTED)
             elif command:
                 m.accepted_commands += 1
-                self._enter(m, SacState.OPENING, t, SacMessage.RELEASED)
+                self._enter(m, HandState.OPENING, t, SacMessage.RELEASED)
             elif self._object_lost(m, context, t):
                 m.object_lost_at = t
-                self._enter(m, SacState.OPENING, t, SacMessage.OBJECT_LOST)
-        elif s is SacState.OPENING:
+                self._enter(m, HandState.OPENING, t, SacMessage.OBJECT_LOST)
+        elif s is HandState.OPENING:
             if dt_state >= p.opening_time_s:
-                self._enter(m, SacState.IDLE, t, SacMessage(m.message))
+                self._enter(m, HandState.IDLE, t, SacMessage(m.message))
         state.get_mutable_abstract_state(int(self._mem)).set_value(m)

@@ -30,7 +30,7 @@ from enum import IntEnum
 import numpy as np
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
-from drake_prosthesis.systems.virtual_user import Display
+from drake_prosthesis.systems.display import HandState
 
 
 class CscMode(IntEnum):
@@ -110,7 +110,7 @@ class SequentialController(LeafSystem):
     hand_command : (3,) [thumb closure, finger closure, wrist angle rad] -> station.
     effort_limit : (3,) -> station ``motor_effort_limit``.
     mode : (1,) :class:`CscMode` (not shown to the user).
-    display : (2,) what the user sees: [``Display`` code (IDLE, CLOSING, OPENING, HOLDING), 1].
+    display : (2,) what the user sees: [``HandState`` code (IDLE, CLOSING, OPENING, HOLDING), 1].
     mode_switches : (1,) co-contractions that switched the mode.
     """
 
@@ -121,7 +121,7 @@ class SequentialController(LeafSystem):
         self._active = self.DeclareVectorInputPort("emg_active", 2)
         self._counts = self.DeclareVectorInputPort("command_counts", 3)
         self._motor = self.DeclareVectorInputPort("motor_state", 6)
-        self._s = self.DeclareDiscreteState(np.array([p.initial_mode, 0.0, 0.0, -1.0, Display.IDLE, 0.0]))
+        self._s = self.DeclareDiscreteState(np.array([p.initial_mode, 0.0, 0.0, -1.0, HandState.IDLE, 0.0]))
         self._hand = self.DeclareDiscreteState(np.zeros(3))
         self._eff = self.DeclareDiscreteState(np.array([1.0, 1.0, 1.0]))
         self.DeclarePeriodicDiscreteUpdateEvent(p.period, 0.0, self._update)
@@ -169,13 +169,13 @@ class SequentialController(LeafSystem):
                              - p.extensor_wrist_sign * (1.0 if flexor and not extensor else 0.0)) * p.wrist_speed * dt
             s[_WRIST] = min(max(w, -p.wrist_limit), p.wrist_limit)
         # What the user sees of the hand (no mode display).
-        code = Display.IDLE
+        code = HandState.IDLE
         moving_hand = s[_MODE] == CscMode.HAND and drive != 0.0
         if measured is not None and s[_CLOSURE] - measured > 0.05 and measured > 0.05 \
                 and abs(speed) < p.stall_speed:
-            code = Display.HOLDING  # the fingers stopped on something short of the target
+            code = HandState.HOLDING  # the fingers stopped on something short of the target
         elif moving_hand:
-            code = Display.CLOSING if drive > 0 else Display.OPENING
+            code = HandState.CLOSING if drive > 0 else HandState.OPENING
         s[_DISPLAY] = code
         discrete_state.set_value(self._s, s)
         discrete_state.set_value(self._hand, [s[_CLOSURE], s[_CLOSURE], s[_WRIST]])

@@ -1,119 +1,21 @@
-"""The person wearing the prosthesis, closed-loop, and a small forearm rig to test sensors on.
+"""The person wearing the prosthesis, closed-loop: see :class:`VirtualUser`.
 
-See :class:`VirtualUser`. :func:`add_forearm_rig` builds a stand-in for the simulation core's
-station (a palm box on a position-controlled 6-DoF forearm mount, with the station's frame
-names) so sensors and the virtual user can be exercised without the full hand model.
+(A palm on the forearm mount to exercise it without the full hand model:
+:func:`drake_prosthesis.testing.add_forearm_rig`.)
 """
 
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from enum import IntEnum
 
 import numpy as np
-from pydrake.geometry import Box
-from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
-from pydrake.multibody.plant import (AddMultibodyPlantSceneGraph, CoulombFriction,
-                                     DiscreteContactApproximation, MultibodyPlant)
-from pydrake.multibody.tree import FixedOffsetFrame, PrismaticJoint, SpatialInertia
-from pydrake.systems.framework import Context, DiagramBuilder, DiscreteValues, LeafSystem
+from pydrake.math import RollPitchYaw
+from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
-from drake_prosthesis.plant.forearm import MOUNT_JOINTS, add_forearm_mount
+from drake_prosthesis.systems.display import HandState
+from drake_prosthesis.vocabulary import SCHEMES
 
-
-
-@dataclass
-class ForearmRig:
-    """Handles into a diagram built by :func:`add_forearm_rig`."""
-
-    plant: MultibodyPlant
-    scene_graph: object
-    prosthesis: object
-    """Model instance ``"prosthesis"`` (the palm and its sensor frames)."""
-    mount: object
-    """Model instance ``"forearm_mount"`` (the station's 6-DoF mount)."""
-    objects: dict
-    """Object name -> model instance (one body ``"object"`` each)."""
-
-    @property
-    def desired_state_input_port(self):
-        """Mount desired state (12,): x, y, z (m), yaw, pitch, roll (rad), then their rates."""
-        return self.plant.get_desired_state_input_port(self.mount)
-
-    def set_mount_pose(self, plant_context, q: np.ndarray) -> None:
-        """Set the mount joints to ``q`` = (x, y, z, yaw, pitch, roll) with zero velocity."""
-        for name, qi in zip(MOUNT_JOINTS, q):
-            j = self.plant.GetJointByName(name, self.mount)
-            j.set_translation(plant_context, qi) if isinstance(j, PrismaticJoint) else j.set_angle(plant_context, qi)
-
-
-def add_forearm_rig(builder: DiagramBuilder, time_step: float = 0.001,
-                    objects: dict | None = None, palm_size=(0.09, 0.075, 0.028)) -> ForearmRig:
-    """Add a plant with a palm box on the station's forearm mount, and optional fixed objects.
-
-    The mount is :func:`drake_prosthesis.plant.forearm.add_forearm_mount` (joints x, y, z,
-    yaw, pitch, roll; ``R_WP = Rz(yaw) Ry(pitch) Rx(roll)``); the palm body ``"palm"`` is welded
-    to its last link like the hand's shaft, so its frame is the hand model's palm frame (+x
-    distal, +z volar). Roll = pi is a level hand with the palm facing down (top grasp).
-    Frames ``"imu"`` (palm axes), ``"tof_sensor"`` and ``"palm_camera"`` (+z out of the palm,
-    on its surface; the camera turned like the hand model's) sit on the palm.
-
-    Parameters
-    ----------
-    objects : dict, optional
-        name -> (shape, X_WO) with shape a ``pydrake.geometry`` shape; each becomes a model
-        instance ``name`` with one body ``"object"`` welded to the world at X_WO.
-    """
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=time_step)
-    plant.set_discrete_contact_approximation(DiscreteContactApproximation.kLagged)
-    mount, last = add_forearm_mount(plant)
-    inst = plant.AddModelInstance("prosthesis")
-    lx, ly, lz = palm_size
-    palm = plant.AddRigidBody("palm", inst, SpatialInertia.SolidBoxWithMass(0.3, lx, ly, lz))
-    plant.WeldFrames(last.body_frame(), palm.body_frame(), RigidTransform())
-    plant.RegisterVisualGeometry(palm, RigidTransform(), Box(lx, ly, lz), "palm", [0.8, 0.7, 0.6, 1.0])
-    plant.RegisterCollisionGeometry(palm, RigidTransform(), Box(lx, ly, lz), "palm", CoulombFriction(0.8, 0.6))
-    surface = [0.0, 0.0, lz / 2 + 0.001]
-    plant.AddFrame(FixedOffsetFrame("imu", palm.body_frame(), RigidTransform()))
-    plant.AddFrame(FixedOffsetFrame("tof_sensor", palm.body_frame(), RigidTransform(surface)))
-    plant.AddFrame(FixedOffsetFrame("palm_camera", palm.body_frame(),
-                                    RigidTransform(RotationMatrix.MakeZRotation(-np.pi / 2), surface)))
-    out = {}
-    for oname, (shape, X_WO) in (objects or {}).items():
-        oi = plant.AddModelInstance(oname)
-        ob = plant.AddRigidBody("object", oi, SpatialInertia.SolidBoxWithMass(0.3, 0.05, 0.05, 0.1))
-        plant.RegisterVisualGeometry(ob, RigidTransform(), shape, oname, [0.9, 0.2, 0.1, 1.0])
-        plant.RegisterCollisionGeometry(ob, RigidTransform(), shape, oname, CoulombFriction(0.8, 0.6))
-        plant.WeldFrames(plant.world_frame(), ob.body_frame(), X_WO)
-        out[oname] = oi
-    plant.set_gravity_enabled(inst, False)
-    plant.Finalize()
-    return ForearmRig(plant, scene_graph, inst, mount, out)
-
-
-# =============================================================================================
-# The virtual user
-# =============================================================================================
-class Display(IntEnum):
-    """Hand states the virtual user reads from the controller's display/state output.
-
-    The user's ``display`` input is the 4-vector of
-    :class:`~drake_prosthesis.systems.semi_autonomous.SemiAutonomousController`'s ``display``
-    output: [state (one of these codes), suggested object (class index, -1 none), approach
-    (0 top, 1 side, -1), message]. The user reacts to a change after their reaction time.
-    """
-
-    IDLE = 0
-    RECOGNIZING = 1
-    SUGGESTING = 2
-    PRESHAPING = 3
-    CLOSING = 4
-    HOLDING = 5
-    OPENING = 6
-
-
-SCHEMES = ("SAC", "SAP", "CSC")
 TRIGGERS = ("flexor", "extensor", "co")
 
 
@@ -233,7 +135,7 @@ class VirtualUserTask:
     Attributes
     ----------
     scheme : str
-        ``"SAC"``, ``"SAP"`` or ``"CSC"`` (thesis 5.4.2).
+        ``"sac"``, ``"sap"`` or ``"csc"`` (thesis 5.4.2).
     start_q : tuple of float
         Mount positions (x, y, z, yaw, pitch, roll) at the start.
     grasp_q : tuple of float
@@ -272,7 +174,7 @@ class VirtualUserTask:
         suggestion of another object is shaken off. -1: accept whatever is suggested.
     """
 
-    scheme: str = "SAC"
+    scheme: str = "sac"
     start_q: tuple = (0.35, 0.13, 0.15, 0.0, 0.0, np.pi)
     grasp_q: tuple = (0.35, 0.0, 0.2, 0.0, 0.0, np.pi)
     view_distance_m: float = 0.12
@@ -347,9 +249,9 @@ class VirtualUser(LeafSystem):
 
     Ports
     -----
-    input ``display`` (4,), optional: [``Display`` code, suggested object, approach, message]
+    input ``display`` (4,), optional: [``HandState`` code, suggested object, approach, message]
         (the SAC/SAP controller's ``display`` output). With ``display_size=2`` (the default for
-        CSC, whose controller shows no suggestion): [``Display`` code, suggestion ok 1 / 0]. Waiting for a suggestion, the user takes a
+        CSC, whose controller shows no suggestion): [``HandState`` code, suggestion ok 1 / 0]. Waiting for a suggestion, the user takes a
         new image (another trigger) when the controller falls back to ``IDLE`` (recognition
         failed), and shakes off a suggestion of an object other than ``task.object_class``.
         Unconnected, the user waits ``open_loop_wait_s`` where they would watch the display,
@@ -382,7 +284,7 @@ class VirtualUser(LeafSystem):
         """Times (s) and channels of the subject's unintended contractions."""
 
         if display_size is None:
-            display_size = 2 if task.scheme == "CSC" else 4
+            display_size = 2 if task.scheme == "csc" else 4
         if display_size not in (2, 4):
             raise ValueError(f"display_size must be 2 or 4, got {display_size}")
         self._display_size = display_size
@@ -412,18 +314,18 @@ class VirtualUser(LeafSystem):
         A = []
         A.append(("move", dict(label="aim", goal=view, T=s.reach_duration_s)))
         A.append(("dwell", dict(T=s.reaction_time_s)))
-        if t.scheme in ("SAC", "SAP"):
+        if t.scheme in ("sac", "sap"):
             trigger_idx = len(A)
             A.append(("pulse", dict(label="trigger", ch=trig)))
             wait_idx = len(A)
-            A.append(("wait", dict(label="suggestion", codes={Display.SUGGESTING}, retry_to=trigger_idx)))
+            A.append(("wait", dict(label="suggestion", codes={HandState.SUGGESTING}, retry_to=trigger_idx)))
             A.append(("decide", dict(back_to=wait_idx)))
             A.append(("pulse", dict(label="accept", ch=trig)))
             A.append(("move", dict(label="reach", goal=grasp, T=s.reach_duration_s)))
-            if t.scheme == "SAC":
-                A.append(("wait", dict(label="grasped", codes={Display.HOLDING})))
+            if t.scheme == "sac":
+                A.append(("wait", dict(label="grasped", codes={HandState.HOLDING})))
             else:
-                A.append(("hold", dict(label="close", ch=(0,), codes={Display.HOLDING}, max=t.close_hold_max_s)))
+                A.append(("hold", dict(label="close", ch=(0,), codes={HandState.HOLDING}, max=t.close_hold_max_s)))
         else:
             if t.csc_wrist_rotation_s > 0:
                 A.append(("pulse", dict(label="wrist_mode", ch=(0, 1))))
@@ -434,7 +336,7 @@ class VirtualUser(LeafSystem):
                 A.append(("pulse", dict(label="hand_mode", ch=(0, 1))))
                 A.append(("dwell", dict(T=s.reaction_time_s)))
             A.append(("move", dict(label="reach", goal=grasp, T=s.reach_duration_s)))
-            A.append(("hold", dict(label="close", ch=(0,), codes={Display.HOLDING}, max=t.close_hold_max_s)))
+            A.append(("hold", dict(label="close", ch=(0,), codes={HandState.HOLDING}, max=t.close_hold_max_s)))
         up = np.zeros(6)
         up[2] = t.lift_height_m
         rot = np.zeros(6)
@@ -499,9 +401,9 @@ class VirtualUser(LeafSystem):
                 if "retry_to" in a and code is not None:
                     # The controller left IDLE after the trigger (sub = 1) and fell back to IDLE
                     # without a suggestion: recognition failed; take a new image.
-                    if sub == 0 and code != Display.IDLE:
+                    if sub == 0 and code != HandState.IDLE:
                         sub = 1
-                    elif sub == 1 and code == Display.IDLE and release_t < 0:
+                    elif sub == 1 and code == HandState.IDLE and release_t < 0:
                         release_t = t
                     if release_t >= 0 and t - release_t >= s.reaction_time_s and switches < task.max_switches:
                         switches += 1

@@ -1,0 +1,19 @@
+"""The words every layer shares, defined once, lowercase: control schemes, approach
+directions, contact modes. Files, reports and APIs use exactly these strings."""
+
+SCHEMES = ("csc", "sac", "sap")
+"""Control schemes of thesis 5.4.2: conventional sequential control (``csc``),
+semi-autonomous control with automatic closing (``sac``) and with proportional, flexor-driven
+closing (``sap``)."""
+
+SEMI_AUTONOMOUS_SCHEMES = ("sac", "sap")
+"""The schemes run by ``systems.semi_autonomous.SemiAutonomousController``."""
+
+SCHEME_LABELS = {"csc": "CSC", "sac": "SAC", "sap": "SAP"}
+"""How figures and tables print a scheme."""
+
+APPROACHES = ("top", "side")
+"""Approach directions of a grasp; an approach index is a position in this tuple."""
+
+CONTACT_MODES = ("fast", "fidelity")
+"""``fast``: point contact, 2 ms steps; ``fidelity``: hydroelastic hand pads, 1 ms steps."""
