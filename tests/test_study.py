@@ -4,6 +4,7 @@ The machinery is tested with the cheap deterministic fake episode
 (``drake_prosthesis.study.fake_episode``); one slow test runs the real closed-loop episode.
 """
 
+import dataclasses
 import json
 import os
 import re
@@ -57,7 +58,7 @@ def test_shipped_study_files_load_and_plan():
     assert sum(e["practice"] for e in plan) == 20 * 3
     assert len({e["episode_id"] for e in plan}) == len(plan)
     # every subject: three blocks, each starting with the practice object
-    s0 = [e for e in plan if e["subject"] == 0]
+    s0 = [e for e in plan if e["subject_index"] == 0]
     assert [e["practice"] for e in s0 if e["trial"] in (0, 22, 44)] == [True, True, True]
 
 
@@ -81,7 +82,7 @@ def test_counterbalanced_orders_and_objects_fixed_per_subject():
     for subject in range(6):
         per_scheme = {}
         for e in plan:
-            if e["subject"] == subject and not e["practice"]:
+            if e["subject_index"] == subject and not e["practice"]:
                 per_scheme.setdefault(e["scheme"], []).append((e["object"], e["approach"]))
         assert len({tuple(v) for v in per_scheme.values()}) == 1  # same object order in all schemes
     assert object_tasks(spec, 0) != object_tasks(spec, 1)  # randomized between subjects
@@ -93,7 +94,7 @@ def test_episode_seeds_do_not_depend_on_study_size():
         data=TINY.replace("count: 2", "count: 5")))}
     for eid, e in small.items():
         assert big[eid]["seed"] == e["seed"]
-        assert big[eid]["subject_params"] == e["subject_params"]
+        assert big[eid]["subject_index"] == e["subject_index"]
     assert len({e["seed"] for e in small.values()}) == len(small)
 
 
@@ -114,7 +115,7 @@ def test_episode_seeds_do_not_depend_on_study_size():
     ("practice: {object: apple}\nobjects: [apple]", "practice.object: 'apple' is one of the study's objects"),
     ("subjects: {distribution: {height_m: [1.7, 0.1]}}", "subjects.distribution.height_m: unknown subject parameter"),
     ("subjects: {distribution: {reaction_time_s: [0.3]}}", "subjects.distribution.reaction_time_s: expected [median"),
-    ("episode_timeout_s: -1", "episode_timeout_s: must be in [1, 120]"),
+    ("attempt_timeout_s: -1", "attempt_timeout_s: must be in [1, 120]"),
     ("max_attempts: 0", "max_attempts: must be in [1, 10]"),
     ("episode_function: nocolon", "episode_function: expected 'module:function'"),
     ("[1, 2]", "study: expected a mapping"),
@@ -190,22 +191,22 @@ def test_episode_exception_becomes_error_record():
     assert ok["status"] == "ok" and set(ok["metrics"]) >= {"success", "attempts", "emg_commands"}
 
 
-def test_real_episode_draws_the_planned_subject_from_an_overridden_population():
-    from dataclasses import asdict
-
-    from drake_prosthesis.simulation.episode import EpisodeSpec, subject_for
-    from drake_prosthesis.study.episodes import to_episode_spec
-    from drake_prosthesis.study.spec import plan_episodes
+def test_planned_episode_is_the_episode_spec_and_its_subject_is_drawn_once():
+    """The plan's records are EpisodeSpecs as the episode runs them; the subject comes from the
+    study's overridden population, drawn by the episode alone."""
+    from drake_prosthesis.simulation.episode import subject_for
+    from drake_prosthesis.simulation.scenario import EpisodeSpec
 
     spec = load_study_spec(data="subjects: {count: 2, distribution: {reaction_time_s: [0.9, 0.0]}}\n"
-                                "practice: {enabled: false}\n")
-    planned = [e for e in plan_episodes(spec) if e["subject"] == 1][0]
-    ep = EpisodeSpec(**to_episode_spec(planned)).to_scenario().episode
+                                "practice: {enabled: false}\nattempt_timeout_s: 25\nmax_attempts: 1\n")
+    planned = [e for e in plan_episodes(spec) if e["subject_index"] == 1][0]
+    assert set(planned) == {f.name for f in dataclasses.fields(EpisodeSpec)}
+    ep = EpisodeSpec(**planned).to_scenario().episode
+    assert ep.attempt_timeout_s == 25 and ep.max_attempts == 1 and ep.subject == "sampled"
     subject = subject_for(ep)
     assert subject.reaction_time_s == pytest.approx(0.9)  # sigma 0: exactly the override
-    got = asdict(subject)
-    for key, value in planned["subject_params"].items():
-        assert np.allclose(got[key], value), key
+    other = subject_for(EpisodeSpec(**[e for e in plan_episodes(spec) if e["subject_index"] == 0][0]).to_scenario().episode)
+    assert other.seed != subject.seed  # two subjects, not one drawn twice
 
 
 # ------------------------------------------------------------------------------ executors

@@ -34,8 +34,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
 from drake_prosthesis.plant.objects import get_object
-from drake_prosthesis.simulation.scenario import (EpisodeConfig, ForearmScript, ObjectPlacement, Scenario,
-                                       scenario_to_dict, validate_scenario)
+from drake_prosthesis.simulation.scenario import EpisodeConfig, EpisodeSpec, Scenario, scenario_to_dict
 from drake_prosthesis.simulation.common import RunResult, advance, relative_poses, set_station_state
 from drake_prosthesis.simulation.station import Station, build_station
 from drake_prosthesis.systems import camera, distance, emg, imu
@@ -54,65 +53,6 @@ LIFT_DETECT_M = 0.02
 """The object counts as lifted (end of the grasp time) once it is this far above its rest."""
 START_BACKOFF_M = 0.2
 """The user's hand starts this far back from the grasp pose along the palm normal (and 5 cm up)."""
-
-
-# ---------------------------------------------------------------------------------------------
-@dataclass
-class EpisodeSpec:
-    """What one episode is; plain data (picklable, JSON-able).
-
-    Attributes
-    ----------
-    scheme : str
-        ``"sac"``, ``"sap"`` or ``"csc"``.
-    object : str
-        An object of ``drake_prosthesis.plant.objects.OBJECTS`` with grasps in the grasp database.
-    approach : str
-        ``"side"`` or ``"top"``.
-    subject, subject_seed, subject_index
-        See :class:`~drake_prosthesis.simulation.scenario.EpisodeConfig`.
-    seed : int
-        Seed of the sensors' noise and the recognizer (the subject has its own).
-    contact_mode, hand_size : str
-        As in the scenario.
-    time_step : float or None
-        Plant step, s (None: the contact mode's default).
-    options : dict
-        Further :class:`EpisodeConfig` fields (e.g. ``recognizer_accuracy``, ``max_attempts``)
-        and ``hold_duration`` / ``lift_height`` of the protocol.
-    """
-
-    scheme: str = "sac"
-    object: str = "tomato_soup_can"
-    approach: str = "side"
-    subject: str = "typical"
-    subject_seed: int = 0
-    subject_index: int = 0
-    seed: int = 0
-    contact_mode: str = "fast"
-    hand_size: str = "female"
-    time_step: float | None = None
-    options: dict = field(default_factory=dict)
-
-    def to_scenario(self) -> Scenario:
-        """The scenario (validated) that runs this episode."""
-        opts = dict(self.options)
-        forearm = ForearmScript(approach=self.approach)
-        for key in ("hold_duration", "lift_height", "rotate_angle_deg", "clearance", "grasp_height"):
-            if key in opts:
-                setattr(forearm, key, opts.pop(key))
-        forearm.hold_after_rotate = forearm.hold_duration
-        known = {f.name for f in dataclasses.fields(EpisodeConfig)}
-        bad = set(opts) - known
-        if bad:
-            from drake_prosthesis.errors import UserError
-            raise UserError(f"EpisodeSpec.options: unknown keys {sorted(bad)}; known: {sorted(known)}")
-        ep = EpisodeConfig(scheme=self.scheme, approach=self.approach, subject=self.subject,
-                           subject_seed=self.subject_seed, subject_index=self.subject_index, **opts)
-        s = Scenario(hand_size=self.hand_size, object=ObjectPlacement(name=self.object),
-                     contact_mode=self.contact_mode, time_step=self.time_step, forearm=forearm,
-                     seed=self.seed, episode=ep)
-        return validate_scenario(s)
 
 
 def subject_for(ep: EpisodeConfig) -> SubjectParams:

@@ -175,6 +175,75 @@ class Scenario:
         return 0.002 if self.contact_mode == "fast" else 0.001
 
 
+@dataclass
+class EpisodeSpec:
+    """What one closed-loop episode is, from a study's plan to the episode's report: plain data
+    (picklable, JSON-able; a study's ``episodes.jsonl`` stores it as each record's ``spec``).
+
+    Attributes
+    ----------
+    scheme : str
+        ``"sac"``, ``"sap"`` or ``"csc"``.
+    object : str
+        An object of ``drake_prosthesis.plant.objects.OBJECTS`` with grasps in the grasp database.
+    approach : str
+        ``"side"`` or ``"top"``.
+    subject, subject_seed, subject_index
+        See :class:`~drake_prosthesis.simulation.scenario.EpisodeConfig`.
+    seed : int
+        Seed of the sensors' noise and the recognizer (the subject has its own).
+    contact_mode, hand_size : str
+        As in the scenario.
+    time_step : float or None
+        Plant step, s (None: the contact mode's default).
+    options : dict
+        Further :class:`EpisodeConfig` fields (e.g. ``recognizer_accuracy``, ``max_attempts``,
+        ``attempt_timeout_s``, ``subject_distribution``) and the protocol's ``hold_duration``,
+        ``lift_height``, ``rotate_angle_deg``, ``clearance``, ``grasp_height``.
+    episode_id, study, practice, block, trial
+        Where a study planned it (empty / 0 for a lone episode): its id, the study's name,
+        whether it is a practice episode, the position of its scheme in the subject's order and
+        its position in the subject's session.
+    """
+
+    scheme: str = "sac"
+    object: str = "tomato_soup_can"
+    approach: str = "side"
+    subject: str = "typical"
+    subject_seed: int = 0
+    subject_index: int = 0
+    seed: int = 0
+    contact_mode: str = "fast"
+    hand_size: str = "female"
+    time_step: float | None = None
+    options: dict = field(default_factory=dict)
+    episode_id: str = ""
+    study: str = ""
+    practice: bool = False
+    block: int = 0
+    trial: int = 0
+
+    def to_scenario(self) -> Scenario:
+        """The scenario (validated) that runs this episode."""
+        opts = dict(self.options)
+        forearm = ForearmScript(approach=self.approach)
+        for key in ("hold_duration", "lift_height", "rotate_angle_deg", "clearance", "grasp_height"):
+            if key in opts:
+                setattr(forearm, key, opts.pop(key))
+        forearm.hold_after_rotate = forearm.hold_duration
+        known = {f.name for f in dataclasses.fields(EpisodeConfig)}
+        bad = set(opts) - known
+        if bad:
+            raise UserError(f"EpisodeSpec.options: unknown keys {sorted(bad)}; known: {sorted(known)}")
+        ep = EpisodeConfig(scheme=self.scheme, approach=self.approach, subject=self.subject,
+                           subject_seed=self.subject_seed, subject_index=self.subject_index, **opts)
+        s = Scenario(hand_size=self.hand_size, object=ObjectPlacement(name=self.object),
+                     contact_mode=self.contact_mode, time_step=self.time_step, forearm=forearm,
+                     seed=self.seed, episode=ep)
+        return validate_scenario(s)
+
+
+
 # Range of every numeric key, (low, high, unit / why), inclusive. Every numeric key is also
 # checked to be finite. The ranges keep a run physical and bounded in time and memory: the object
 # on the 1.2 x 0.9 m table with its footprint, the wrist within its +/-90 deg, phases of at most

@@ -48,9 +48,11 @@ def fake_episode(spec: dict) -> dict:
         time.sleep(sleep)
     rng = np.random.default_rng(int(spec["seed"]))
     t_scale, n_cmd, effort = _SCHEME[spec["scheme"]]
-    speed = float(spec.get("subject_params", {}).get("reach_duration_s", 1.0))
+    # a subject's own speed: the same in every episode of that subject
+    speed = float(np.exp(0.2 * np.random.default_rng([int(spec.get("subject_seed", 0)),
+                                                      int(spec.get("subject_index", 0))]).standard_normal()))
     attempts, success = 1, bool(rng.random() < 0.8)
-    while not success and attempts < int(spec.get("max_attempts", 2)):
+    while not success and attempts < int(spec.get("options", {}).get("max_attempts", 2)):
         attempts += 1
         success = bool(rng.random() < 0.8)
     grasp_time = float(t_scale * speed * np.exp(0.25 * rng.standard_normal()) * attempts)

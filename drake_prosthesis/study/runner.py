@@ -124,8 +124,8 @@ def rows_from_records(records: dict[str, dict], include_practice: bool = False) 
         s = rec["spec"]
         if s.get("practice") and not include_practice:
             continue
-        row = {k: s[k] for k in ("episode_id", "subject", "scheme", "object", "approach",
-                                 "practice", "block", "trial", "seed")}
+        row = {k: s[k] for k in ("episode_id", "scheme", "object", "approach", "practice", "block", "trial", "seed")}
+        row["subject"] = s["subject_index"]
         row.update({k: v for k, v in rec["metrics"].items()
                     if k not in _NOT_IN_TABLE and not isinstance(v, (dict, list))})
         rows.append(row)

@@ -30,6 +30,10 @@ from drake_prosthesis.errors import UserError
 from drake_prosthesis.yaml_schema import check_against_schema
 from drake_prosthesis.vocabulary import APPROACHES, CONTACT_MODES, SCHEMES
 
+EPISODE_OPTIONS = ("distance_threshold_m", "csc_forearm_roll_deg", "top_wrist_gain", "side_wrist_gain",
+                   "hold_duration", "lift_height", "rotate_angle_deg", "clearance", "grasp_height")
+"""Keys ``episode_options`` may set on every episode (:class:`EpisodeSpec` options)."""
+
 SCHEME_ORDERS = ("counterbalanced", "fixed", "random")
 OBJECT_ORDERS = ("random", "fixed")
 DEFAULT_EPISODE_FUNCTION = "drake_prosthesis.study.episodes:run_study_episode"
@@ -88,7 +92,7 @@ class StudySpec:
     """fast (point contact) or fidelity (hydroelastic), as in the scenarios."""
     time_step: Optional[float] = None
     """Plant step, s; default the contact mode's (docs/physics.md gives the converged range)."""
-    episode_timeout_s: float = 30.0
+    attempt_timeout_s: float = 30.0
     """Simulated time after which an attempt counts as failed, s."""
     recognizer_accuracy: float = 1.0
     """Probability that the object recognizer names the right object (1: the thesis' "ideal
@@ -189,8 +193,8 @@ def validate_study_spec(s: StudySpec, allow_external_episode_function: bool = Fa
         raise UserError(f"contact_mode: must be one of {CONTACT_MODES}, got {s.contact_mode!r}")
     if s.time_step is not None and not (math.isfinite(s.time_step) and 0 < s.time_step <= 0.01):
         raise UserError(f"time_step: must be in (0, 0.01] s, got {s.time_step}")
-    if not (math.isfinite(s.episode_timeout_s) and 1.0 <= s.episode_timeout_s <= 120.0):
-        raise UserError(f"episode_timeout_s: must be in [1, 120] s of simulated time, got {s.episode_timeout_s}")
+    if not (math.isfinite(s.attempt_timeout_s) and 1.0 <= s.attempt_timeout_s <= 120.0):
+        raise UserError(f"attempt_timeout_s: must be in [1, 120] s of simulated time, got {s.attempt_timeout_s}")
     if not 0 <= s.recognizer_accuracy <= 1:
         raise UserError(f"recognizer_accuracy: must be in [0, 1], got {s.recognizer_accuracy}")
     if ":" not in s.episode_function:
@@ -203,6 +207,8 @@ def validate_study_spec(s: StudySpec, allow_external_episode_function: bool = Fa
         raise UserError(f"subjects.count: {s.subjects.count} subjects plan up to {n} episodes, more than "
                         f"{MAX_PLANNED_EPISODES}")
     for key, value in s.episode_options.items():
+        if key not in EPISODE_OPTIONS:
+            raise UserError(f"episode_options.{key}: not an episode option; known: {', '.join(EPISODE_OPTIONS)}")
         if not math.isfinite(value):
             raise UserError(f"episode_options.{key}: must be a finite number, got {value}")
     return s
@@ -309,15 +315,6 @@ def object_tasks(spec: StudySpec, subject: int) -> list[tuple[str, str]]:
     return [(o, a) for o in objects for a in spec.approaches if db[o].allows(a)]
 
 
-def subject_parameters(spec: StudySpec) -> list[dict]:
-    """The virtual subjects' parameters (JSON-able dicts of ``SubjectParams``)."""
-    from drake_prosthesis.systems.virtual_user import SubjectDistribution
-
-    dist = SubjectDistribution(**{k: tuple(v) for k, v in spec.subjects.distribution.items()})
-    subjects = dist.sample(spec.subjects.seed, spec.subjects.count)
-    return [json.loads(json.dumps(dataclasses.asdict(s))) for s in subjects]
-
-
 def episode_seed(study_seed: int, episode_id: str) -> int:
     """Seed of one episode from the study seed and the episode id (independent of run order)."""
     digest = hashlib.sha256(f"{int(study_seed)}|{episode_id}".encode()).digest()
@@ -331,14 +328,20 @@ def episode_id(subject: int, scheme: str, obj: str, approach: str, practice: boo
 
 
 def plan_episodes(spec: StudySpec) -> list[dict]:
-    """Every episode of the study as a JSON-able spec, in the order a subject performs them.
+    """Every episode of the study, in the order a subject performs them: the fields of an
+    :class:`~drake_prosthesis.simulation.scenario.EpisodeSpec` (a dict, JSON-able).
 
-    Keys: episode_id, study, subject, subject_seed, subject_params, subject_distribution, scheme, object, approach, practice,
-    block (position of the scheme in the subject's order), trial (position in the subject's
-    session), max_attempts, contact_mode, timeout_s, recognizer_accuracy, seed, options.
+    The subject is ``subject_index`` of the population (``subjects.seed``, ``subjects.distribution``),
+    drawn once, by the episode; ``block`` is the position of the scheme in the subject's order,
+    ``trial`` the position in the subject's session.
     """
+    from drake_prosthesis.simulation.scenario import EpisodeSpec
+
     orders = scheme_orders(spec)
-    params = subject_parameters(spec)
+    options = {"max_attempts": spec.max_attempts, "attempt_timeout_s": spec.attempt_timeout_s,
+               "recognizer_accuracy": spec.recognizer_accuracy, **spec.episode_options}
+    if spec.subjects.distribution:
+        options["subject_distribution"] = {k: [float(x) for x in v] for k, v in spec.subjects.distribution.items()}
     plan = []
     for subject in range(spec.subjects.count):
         tasks = object_tasks(spec, subject)
@@ -348,25 +351,9 @@ def plan_episodes(spec: StudySpec) -> list[dict]:
             block_tasks += [(o, a, False) for o, a in tasks]
             for obj, approach, practice in block_tasks:
                 eid = episode_id(subject, scheme, obj, approach, practice)
-                plan.append({
-                    "episode_id": eid,
-                    "study": spec.name,
-                    "subject": subject,
-                    "subject_seed": spec.subjects.seed,
-                    "subject_params": params[subject],
-                    "subject_distribution": dict(spec.subjects.distribution),
-                    "scheme": scheme,
-                    "object": obj,
-                    "approach": approach,
-                    "practice": practice,
-                    "block": block,
-                    "trial": next(trial),
-                    "max_attempts": spec.max_attempts,
-                    "contact_mode": spec.contact_mode,
-                    "time_step": spec.time_step,
-                    "timeout_s": spec.episode_timeout_s,
-                    "recognizer_accuracy": spec.recognizer_accuracy,
-                    "seed": episode_seed(spec.seed, eid),
-                    "options": dict(spec.episode_options),
-                })
+                plan.append(dataclasses.asdict(EpisodeSpec(
+                    scheme=scheme, object=obj, approach=approach, subject="sampled",
+                    subject_seed=spec.subjects.seed, subject_index=subject, seed=episode_seed(spec.seed, eid),
+                    contact_mode=spec.contact_mode, time_step=spec.time_step, options=dict(options),
+                    episode_id=eid, study=spec.name, practice=practice, block=block, trial=next(trial))))
     return plan

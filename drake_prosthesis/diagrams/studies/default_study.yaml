@@ -15,7 +15,7 @@ practice:
   enabled: false                    # the thesis practises 1 min per scheme; off to stay small
 max_attempts: 2                     # a second trial after a failed grasp
 contact_mode: fast
-episode_timeout_s: 30.0
+attempt_timeout_s: 30.0
 recognizer_accuracy: 1.0            # the thesis' "ideal object information" case
 episode_options:
   # CSC: the user holds the forearm 20 deg off the grasp orientation and turns the hand back in

@@ -20,7 +20,7 @@ practice:
   approach: top
 max_attempts: 2
 contact_mode: fast
-episode_timeout_s: 30.0
+attempt_timeout_s: 30.0
 recognizer_accuracy: 1.0
 episode_options:
   # CSC: the user holds the forearm 20 deg off the grasp orientation and turns the hand back in
