@@ -1,8 +1,11 @@
 """Exceptions shared across the package."""
 
 
-class UserError(Exception):
-    """An error in what the user asked for (a bad file, option or value).
+class UserError(ValueError):
+    """An error in what the user asked for: a bad file, option or value.
 
-    The command line prints it as one line naming the problem and exits with code 2.
+    Library code raises it (or a subclass: ``DataFormatError``, ``GraspDatabaseError``,
+    ``ObjectDatabaseError``) with a one-line message naming the problem; being a ``ValueError``,
+    it is what a caller of the library expects for bad input. Only the command line turns it
+    into one printed line and exit code 2.
     """

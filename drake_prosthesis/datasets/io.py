@@ -31,7 +31,7 @@ FORMAT_VERSION = 1
 AnyData = Union[StaticGraspData, KinematicGraspData, HandoverForceData, ProsthesisDemoData]
 
 
-class DataFormatError(UserError, ValueError):
+class DataFormatError(UserError):
     """A demonstration file is malformed; the message names the file and the problem."""
 
 

@@ -52,7 +52,7 @@ PALM_FROM_HUMAN = np.diag([1.0, -1.0, -1.0])
 PREGRASP_FRACTION = 0.2
 
 
-class GraspDatabaseError(UserError, ValueError):
+class GraspDatabaseError(UserError):
     """A malformed human grasp database file or a bad build input; names the problem."""
 
 

@@ -40,7 +40,7 @@ _OPTIONAL = ("demo_names", "grasp_force_N", "study", "shape", "grasp_diameter_m"
 _SIZE_FIELDS = ("shape", "grasp_diameter_m", "height_m", "mass_kg")
 
 
-class ObjectDatabaseError(UserError, ValueError):
+class ObjectDatabaseError(UserError):
     """A malformed object database; the message names the file, the object and the field."""
 
 
