@@ -7,7 +7,7 @@
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.math import RollPitchYaw
@@ -232,6 +232,28 @@ def palm_normal(q: np.ndarray) -> np.ndarray:
     return RollPitchYaw(q[5], q[4], q[3]).ToRotationMatrix().col(2)
 
 
+@dataclass
+class _ScriptStep:
+    """Where the user is in the script during one update: the ``mem`` state unpacked, and the outputs."""
+
+    t: float
+    code: int | None             # display state code (None: display unconnected)
+    ok: bool                     # the suggestion is the wanted object
+    idx: int                     # current action
+    t0: float                    # when it started
+    t_seen: float                # when the awaited display state was seen (-1: not yet)
+    switches: int                # shakes and new images so far
+    sub: int                     # sub-step of a wait (left IDLE) or decide (shaking)
+    release_t: float             # when a hold was released / recognition was seen failing (-1: not)
+    q_base: np.ndarray           # scripted mount positions (6,)
+    q0: np.ndarray               # mount positions at the start of the action
+    goal: np.ndarray             # goal of the current move
+    act: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    qd: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    offset_d: np.ndarray = field(default_factory=lambda: np.zeros(6))
+
+
 class VirtualUser(LeafSystem):
     """A closed-loop model of the person wearing the prosthesis.
 
@@ -274,6 +296,8 @@ class VirtualUser(LeafSystem):
         self._dt = 1.0 / rate_hz
         self.actions = self._script()
         self.action_names = [a[0] + (":" + a[1]["label"] if "label" in a[1] else "") for a in self.actions]
+        self._on_action = {"move": self._on_move, "dwell": self._on_dwell, "pulse": self._on_pulse,
+                           "wait": self._on_wait, "decide": self._on_decide, "hold": self._on_hold}
         rng = np.random.default_rng([subj.seed, 0x5553])
         self._tremor_phase = rng.uniform(0, 2 * np.pi, 6)
         self._tremor_w = 2 * np.pi * subj.tremor_frequency_hz
@@ -370,102 +394,23 @@ class VirtualUser(LeafSystem):
     # -- update ----------------------------------------------------------------------------------
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
         t = context.get_time()
-        s, task = self.subject, self.task
+        s = self.subject
         m = context.get_discrete_state(self._mem).value().copy()
-        idx, t0, t_seen, switches, sub, release_t = int(m[0]), m[1], m[2], int(m[3]), int(m[4]), m[5]
-        q_base, q0, goal = m[6:12], m[12:18], m[18:24]
         code, ok = self._read_display(context)
-        act = np.zeros(2)
-        qd = np.zeros(6)
-        offset = np.zeros(6)
-        offset_d = np.zeros(6)
+        st = _ScriptStep(t=t, code=code, ok=ok, idx=int(m[0]), t0=m[1], t_seen=m[2], switches=int(m[3]),
+                         sub=int(m[4]), release_t=m[5], q_base=m[6:12], q0=m[12:18], goal=m[18:24])
 
         for _ in range(8):  # zero-length actions chain within one update
-            if idx >= len(self.actions):
+            if st.idx >= len(self.actions):
                 break
-            kind, a = self.actions[idx]
-            tau = t - t0
-            finished = False
-            if kind == "move":
-                T = a["T"]
-                frac, rate = _min_jerk_pos_vel(tau / T, T)
-                q_base = q0 + (goal - q0) * frac
-                qd = (goal - q0) * rate if tau < T else np.zeros(6)
-                finished = tau >= T
-            elif kind == "dwell":
-                finished = tau >= a["T"]
-            elif kind == "pulse":
-                act = self._contraction(a["ch"], tau, s.pulse_duration_s, s.command_level)
-                finished = tau >= s.pulse_duration_s + s.co_contraction_lag_s + self._dt
-            elif kind == "wait":
-                if "retry_to" in a and code is not None:
-                    # The controller left IDLE after the trigger (sub = 1) and fell back to IDLE
-                    # without a suggestion: recognition failed; take a new image.
-                    if sub == 0 and code != HandState.IDLE:
-                        sub = 1
-                    elif sub == 1 and code == HandState.IDLE and release_t < 0:
-                        release_t = t
-                    if release_t >= 0 and t - release_t >= s.reaction_time_s and switches < task.max_switches:
-                        switches += 1
-                        idx, t0, t_seen, sub, release_t = a["retry_to"], t, -1.0, 0, -1.0
-                        q0 = q_base.copy()
-                        continue
-                if t_seen < 0:
-                    seen = (code in a["codes"]) if code is not None else tau >= task.open_loop_wait_s
-                    if seen or tau >= task.wait_timeout_s:
-                        t_seen = t
-                finished = t_seen >= 0 and t - t_seen >= s.reaction_time_s
-            elif kind == "decide":
-                if sub == 0:
-                    if not ok and switches < task.max_switches:
-                        sub = 1  # shake to switch the suggestion
-                    else:
-                        finished = True
-                if sub == 1:
-                    D, f, A_ = s.shake_duration_s, s.shake_frequency_hz, s.shake_amplitude_m
-                    if tau < D:
-                        env = np.sin(np.pi * tau / D) ** 2
-                        denv = np.pi / D * np.sin(2 * np.pi * tau / D)
-                        w = 2 * np.pi * f
-                        offset[1] = A_ * env * np.sin(w * tau)
-                        offset_d[1] = A_ * (denv * np.sin(w * tau) + env * w * np.cos(w * tau))
-                    else:
-                        switches += 1
-                        idx, t0, t_seen, sub = a["back_to"], t, -1.0, 0
-                        q0 = q_base.copy()
-                        continue
-            elif kind == "hold":
-                L = s.command_level
-                if release_t < 0:
-                    seen = (code in a["codes"]) if (code is not None and a["codes"]) else False
-                    if code is None and a["codes"]:
-                        limit = 0.5 * a["max"]
-                    else:
-                        limit = a["max"]
-                    if seen and t_seen < 0:
-                        t_seen = t
-                    if (t_seen >= 0 and t - t_seen >= s.reaction_time_s) or tau >= limit:
-                        release_t = t
-                if release_t < 0:
-                    act = self._contraction(a["ch"], tau, np.inf, L)
-                else:
-                    down = t - release_t
-                    act = np.zeros(2)
-                    for c in a["ch"]:
-                        act[c] = L * (0.5 * (1 + np.cos(np.pi * min(down / _RAMP_S, 1.0))))
-                    finished = down >= _RAMP_S + self._dt
-            if not finished:
+            kind, a = self.actions[st.idx]
+            nxt = self._on_action[kind](st, a, t - st.t0)
+            if nxt is None:
                 break
-            idx += 1
-            t0, t_seen, sub, release_t = t, -1.0, 0, -1.0
-            q0 = q_base.copy()
-            if idx < len(self.actions):
-                nk, na = self.actions[idx]
-                if nk == "move":
-                    goal = np.asarray(na["goal"], float) if "goal" in na else q_base + na["delta"]
-            act = np.zeros(2)
+            self._start_action(st, nxt)
 
         # Tremor and unintended contractions ride on top of the script.
+        act, offset, offset_d = st.act, st.offset, st.offset_d
         w, amp = self._tremor_w, self._tremor_amp
         offset += amp * np.sin(w * t + self._tremor_phase)
         offset_d += amp * w * np.cos(w * t + self._tremor_phase)
@@ -475,12 +420,105 @@ class VirtualUser(LeafSystem):
             elif tm > t:
                 break
 
-        m[0:6] = [idx, t0, t_seen, switches, sub, release_t]
-        m[6:12], m[12:18], m[18:24] = q_base, q0, goal
+        idx = st.idx
+        m[0:6] = [idx, st.t0, st.t_seen, st.switches, st.sub, st.release_t]
+        m[6:12], m[12:18], m[18:24] = st.q_base, st.q0, st.goal
         discrete_state.set_value(self._mem, m)
-        discrete_state.set_value(self._q, np.concatenate([q_base + offset, qd + offset_d]))
+        discrete_state.set_value(self._q, np.concatenate([st.q_base + offset, st.qd + offset_d]))
         discrete_state.set_value(self._act, np.clip(act, 0.0, 1.0))
         discrete_state.set_value(self._idx, [idx if idx < len(self.actions) else -1])
+
+    def _start_action(self, st: _ScriptStep, idx: int) -> None:
+        """Start action ``idx`` now from where the forearm is (the next one, or a retry / shake going back)."""
+        st.idx = idx
+        st.t0, st.t_seen, st.sub, st.release_t = st.t, -1.0, 0, -1.0
+        st.q0 = st.q_base.copy()
+        if idx < len(self.actions):
+            nk, na = self.actions[idx]
+            if nk == "move":
+                st.goal = np.asarray(na["goal"], float) if "goal" in na else st.q_base + na["delta"]
+        st.act = np.zeros(2)
+
+    # Action handlers: each runs the current action ``a`` at ``tau`` s after its start and returns
+    # the index of the action to start now, or None to stay in this one.
+    def _on_move(self, st: _ScriptStep, a: dict, tau: float) -> int | None:
+        """Minimum-jerk move of the forearm from ``q0`` to ``goal`` in ``T``."""
+        T = a["T"]
+        frac, rate = _min_jerk_pos_vel(tau / T, T)
+        st.q_base = st.q0 + (st.goal - st.q0) * frac
+        st.qd = (st.goal - st.q0) * rate if tau < T else np.zeros(6)
+        return st.idx + 1 if tau >= T else None
+
+    def _on_dwell(self, st: _ScriptStep, a: dict, tau: float) -> int | None:
+        """Keep still for ``T``."""
+        return st.idx + 1 if tau >= a["T"] else None
+
+    def _on_pulse(self, st: _ScriptStep, a: dict, tau: float) -> int | None:
+        """One short command contraction of the channels ``ch``."""
+        s = self.subject
+        st.act = self._contraction(a["ch"], tau, s.pulse_duration_s, s.command_level)
+        return st.idx + 1 if tau >= s.pulse_duration_s + s.co_contraction_lag_s + self._dt else None
+
+    def _on_wait(self, st: _ScriptStep, a: dict, tau: float) -> int | None:
+        """Watch the display for one of ``codes``, then react; retry the trigger if recognition failed."""
+        s, task = self.subject, self.task
+        if "retry_to" in a and st.code is not None:
+            # The controller left IDLE after the trigger (sub = 1) and fell back to IDLE
+            # without a suggestion: recognition failed; take a new image.
+            if st.sub == 0 and st.code != HandState.IDLE:
+                st.sub = 1
+            elif st.sub == 1 and st.code == HandState.IDLE and st.release_t < 0:
+                st.release_t = st.t
+            if st.release_t >= 0 and st.t - st.release_t >= s.reaction_time_s and st.switches < task.max_switches:
+                st.switches += 1
+                return a["retry_to"]
+        if st.t_seen < 0:
+            seen = (st.code in a["codes"]) if st.code is not None else tau >= task.open_loop_wait_s
+            if seen or tau >= task.wait_timeout_s:
+                st.t_seen = st.t
+        return st.idx + 1 if st.t_seen >= 0 and st.t - st.t_seen >= s.reaction_time_s else None
+
+    def _on_decide(self, st: _ScriptStep, a: dict, tau: float) -> int | None:
+        """Accept the suggestion, or shake (sub = 1) to switch it and watch again."""
+        s = self.subject
+        if st.sub == 0:
+            if not st.ok and st.switches < self.task.max_switches:
+                st.sub = 1  # shake to switch the suggestion
+            else:
+                return st.idx + 1
+        D, f, A_ = s.shake_duration_s, s.shake_frequency_hz, s.shake_amplitude_m
+        if tau < D:
+            env = np.sin(np.pi * tau / D) ** 2
+            denv = np.pi / D * np.sin(2 * np.pi * tau / D)
+            w = 2 * np.pi * f
+            st.offset[1] = A_ * env * np.sin(w * tau)
+            st.offset_d[1] = A_ * (denv * np.sin(w * tau) + env * w * np.cos(w * tau))
+            return None
+        st.switches += 1
+        return a["back_to"]
+
+    def _on_hold(self, st: _ScriptStep, a: dict, tau: float) -> int | None:
+        """Hold a contraction of ``ch`` until the display shows one of ``codes`` (or ``max``), then relax."""
+        s = self.subject
+        L = s.command_level
+        if st.release_t < 0:
+            seen = (st.code in a["codes"]) if (st.code is not None and a["codes"]) else False
+            if st.code is None and a["codes"]:
+                limit = 0.5 * a["max"]
+            else:
+                limit = a["max"]
+            if seen and st.t_seen < 0:
+                st.t_seen = st.t
+            if (st.t_seen >= 0 and st.t - st.t_seen >= s.reaction_time_s) or tau >= limit:
+                st.release_t = st.t
+        if st.release_t < 0:
+            st.act = self._contraction(a["ch"], tau, np.inf, L)
+            return None
+        down = st.t - st.release_t
+        st.act = np.zeros(2)
+        for c in a["ch"]:
+            st.act[c] = L * (0.5 * (1 + np.cos(np.pi * min(down / _RAMP_S, 1.0))))
+        return st.idx + 1 if down >= _RAMP_S + self._dt else None
 
     def emg_source_params(self, **overrides) -> "EmgSourceParams":
         """EMG source parameters of this subject (their MVC amplitudes), e.g. for :func:`add_emg`."""
