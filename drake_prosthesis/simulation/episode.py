@@ -25,7 +25,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -33,21 +33,22 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
-from drake_prosthesis.plant.objects import get_object
-from drake_prosthesis.simulation.scenario import EpisodeConfig, EpisodeSpec, Scenario, scenario_to_dict
-from drake_prosthesis.simulation.common import RunResult, advance, relative_poses, set_station_state
-from drake_prosthesis.simulation.station import Station, build_station
-from drake_prosthesis.systems import camera, distance, emg, imu
+from drake_prosthesis.errors import UserError
 from drake_prosthesis.metrics.assessment import assess_grasp
 from drake_prosthesis.plant.forearm import mount_positions, palm_grasp_pose
-from drake_prosthesis.systems.recognizer import DEFAULT_CLASSES, ConfusionMatrixRecognizer, RecognizerParams
+from drake_prosthesis.plant.objects import get_object
+from drake_prosthesis.simulation.common import RunResult, advance, relative_poses, set_station_state
+from drake_prosthesis.simulation.scenario import EpisodeConfig, EpisodeSpec, Scenario, scenario_to_dict
+from drake_prosthesis.simulation.station import Station, build_station
+from drake_prosthesis.systems import camera, distance, emg, imu
 from drake_prosthesis.systems.display import HandState
+from drake_prosthesis.systems.recognizer import DEFAULT_CLASSES, ConfusionMatrixRecognizer, RecognizerParams
 from drake_prosthesis.systems.semi_autonomous import SacMessage, SemiAutonomousController, SemiAutonomousParams
 from drake_prosthesis.systems.sequential_control import SequentialControlParams, SequentialController
 from drake_prosthesis.systems.trajectory_source import SynergyTrajectorySource
-from drake_prosthesis.vocabulary import APPROACHES
 from drake_prosthesis.systems.virtual_user import (SubjectParams, VirtualUser, VirtualUserTask,
                                                    subject_distribution)
+from drake_prosthesis.vocabulary import APPROACHES, SEMI_AUTONOMOUS_SCHEMES
 
 LIFT_DETECT_M = 0.02
 """The object counts as lifted (end of the grasp time) once it is this far above its rest."""
@@ -110,6 +111,97 @@ def _grasp_poses(scenario: Scenario, station: Station):
     return grasp_q, start_q
 
 
+def _user_task(scenario: Scenario, station: Station, attempt: int, classes: list[str],
+               csc_params: SequentialControlParams) -> tuple[VirtualUserTask, SubjectParams, np.ndarray, np.ndarray]:
+    """The virtual user's task and subject for trial ``attempt``, and the grasp and start poses.
+
+    CSC with ``csc_forearm_roll_deg``: the user holds the forearm rolled by that much and turns
+    the hand back with the wrist (a first mode switch), then closes it.
+    """
+    ep, name = scenario.episode, scenario.object.name
+    grasp_q, start_q = _grasp_poses(scenario, station)
+    wrist_s, wrist_ch, off = 0.0, "extensor", 0.0
+    if ep.scheme == "csc" and ep.csc_forearm_roll_deg != 0.0:
+        off = math.radians(ep.csc_forearm_roll_deg)
+        grasp_q[5] += off
+        start_q[5] += off
+        wrist_s = abs(off) / csc_params.wrist_speed
+        # the wrist must turn by -off: extensor if its sign is that of -off
+        wrist_ch = "extensor" if np.sign(-off) == csc_params.extensor_wrist_sign else "flexor"
+    subj = subject_for(ep)
+    if attempt:
+        subj = dataclasses.replace(subj, seed=subj.seed + 7919 * attempt)
+    f = scenario.forearm
+    task = VirtualUserTask(scheme=ep.scheme, start_q=tuple(start_q), grasp_q=tuple(grasp_q),
+                           lift_height_m=f.lift_height, rotate_deg=f.rotate_angle_deg,
+                           hold_s=f.hold_duration, trigger="flexor", csc_wrist_rotation_s=wrist_s,
+                           csc_wrist_channel=wrist_ch, forearm_roll_offset_rad=off,
+                           object_class=classes.index(name) if ep.scheme != "csc" else -1)
+    return task, subj, grasp_q, start_q
+
+
+def _add_forearm_roll_estimate(b: DiagramBuilder, scenario: Scenario, station: Station, st, seed: int):
+    """Palm IMU -> orientation estimate of the forearm (the wrist angle removed) and gestures."""
+    plant, hand = station.plant, station.hand
+    sensor = imu.add_imu(b, plant, plant.GetFrameByName("imu", hand),
+                         imu.ImuParams(anti_alias_period_s=scenario.step, seed=seed), source=st)
+    est, ges = imu.add_imu_gestures(b, sensor.GetOutputPort("measurement"))
+    # the forearm's roll, not the palm's: remove the wrist angle (plant state -> wrist q)
+    wrist = plant.GetJointByName("wrist", hand)
+    sel = np.zeros((1, plant.num_positions() + plant.num_velocities()))
+    sel[0, wrist.position_start()] = 1.0
+    wsel = b.AddNamedSystem("wrist_angle", MatrixGain(sel))
+    b.Connect(st.GetOutputPort("plant_state"), wsel.get_input_port())
+    b.Connect(wsel.get_output_port(), est.GetInputPort("wrist_angle"))
+    return sensor, est, ges
+
+
+def _add_semi_autonomous(b: DiagramBuilder, scenario: Scenario, station: Station, st, est, ges,
+                         classes: list[str], grasp_db, object_db, seed: int, loggers: dict):
+    """SAC / SAP: distance sensor, palm camera, recognizer, controller and synergy trajectories;
+    returns (controller, the system that commands the hand)."""
+    ep, name = scenario.episode, scenario.object.name
+    plant, hand = station.plant, station.hand
+    query = st.GetOutputPort("query_object")
+    tof = distance.add_distance_sensor(b, plant, station.scene_graph, plant.GetFrameByName("tof_sensor", hand),
+                                       distance.DistanceSensorParams(seed=seed), query_port=query)
+    cam = camera.add_palm_camera(b, plant, station.scene_graph, plant.GetFrameByName("palm_camera", hand),
+                                 query_port=query)
+    labels = {k: name for k in camera.object_labels(plant, {name: station.object_instance})}
+    rec = b.AddNamedSystem("recognizer", ConfusionMatrixRecognizer(
+        classes, labels, confusion=ep.recognizer_accuracy, params=RecognizerParams(), seed=seed))
+    for port in ("color_image", "label_image", "capture_count"):
+        b.Connect(cam.GetOutputPort(port), rec.GetInputPort(port))
+    pdb = prosthesis_grasp_database(grasp_db, ep.top_wrist_gain, ep.side_wrist_gain)
+    ctrl = b.AddNamedSystem("controller", SemiAutonomousController(
+        pdb, object_db, classes, SemiAutonomousParams(scheme=ep.scheme, distance_threshold_m=ep.distance_threshold_m)))
+    traj = b.AddNamedSystem("trajectory_source", SynergyTrajectorySource(pdb, object_db))
+    b.Connect(rec.GetOutputPort("object_class"), ctrl.GetInputPort("object_class"))
+    b.Connect(rec.GetOutputPort("recognition_count"), ctrl.GetInputPort("recognition_count"))
+    b.Connect(ges.GetOutputPort("approach"), ctrl.GetInputPort("approach"))
+    b.Connect(ges.GetOutputPort("shake_count"), ctrl.GetInputPort("shake_count"))
+    b.Connect(tof.GetOutputPort("distance"), ctrl.GetInputPort("distance"))
+    b.Connect(tof.GetOutputPort("status"), ctrl.GetInputPort("distance_status"))
+    b.Connect(traj.GetOutputPort("phase"), ctrl.GetInputPort("trajectory_phase"))
+    b.Connect(ctrl.GetOutputPort("capture_request"), cam.GetInputPort("capture_request"))
+    for port in ("grasp_index", "command", "closing_rate"):
+        b.Connect(ctrl.GetOutputPort(port), traj.GetInputPort(port))
+    roll = b.AddNamedSystem("forearm_roll", MatrixGain(np.array([[1.0, 0.0]])))
+    b.Connect(est.GetOutputPort("roll_pitch"), roll.get_input_port())
+    b.Connect(roll.get_output_port(), traj.GetInputPort("forearm_roll"))
+    loggers["distance"] = LogVectorOutput(tof.GetOutputPort("distance"), b, 1 / 30.0)
+    loggers["distance_status"] = LogVectorOutput(tof.GetOutputPort("status"), b, 1 / 30.0)
+    return ctrl, traj
+
+
+def _add_sequential(b: DiagramBuilder, st, csc_params: SequentialControlParams, loggers: dict):
+    """CSC: the sequential controller, which commands the hand itself."""
+    ctrl = b.AddNamedSystem("controller", SequentialController(csc_params))
+    b.Connect(st.GetOutputPort("motor_state"), ctrl.GetInputPort("motor_state"))
+    loggers["mode"] = LogVectorOutput(ctrl.GetOutputPort("mode"), b, 0.02)
+    return ctrl, ctrl
+
+
 def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
                           grasp_db=None, object_db=None) -> EpisodeDiagram:
     """The closed-loop diagram of ``scenario.episode`` for trial ``attempt`` (0-based)."""
@@ -122,34 +214,14 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
     object_db = object_db or default_object_database()
     name = scenario.object.name
     if not grasp_db.approaches(name):
-        from drake_prosthesis.errors import UserError
         raise UserError(f"object.name: {name!r} has no grasp in the grasp database; "
                         f"objects with grasps: {', '.join(grasp_db.objects())}")
     seed = int(scenario.seed) * 1000 + attempt
     station = build_station(scenario, meshcat=meshcat)
-    plant, hand = station.plant, station.hand
-    grasp_q, start_q = _grasp_poses(scenario, station)
-    scheme = ep.scheme
-    wrist_s, wrist_ch, off = 0.0, "extensor", 0.0
     csc_params = SequentialControlParams(
         travel_turns=(station.motors["thumb"].travel_turns, station.motors["fingers"].travel_turns))
-    if scheme == "csc" and ep.csc_forearm_roll_deg != 0.0:
-        off = math.radians(ep.csc_forearm_roll_deg)
-        grasp_q[5] += off
-        start_q[5] += off
-        wrist_s = abs(off) / csc_params.wrist_speed
-        # the wrist must turn by -off: extensor if its sign is that of -off
-        wrist_ch = "extensor" if np.sign(-off) == csc_params.extensor_wrist_sign else "flexor"
     classes = list(DEFAULT_CLASSES) + ([name] if name not in DEFAULT_CLASSES else [])
-    subj = subject_for(ep)
-    if attempt:
-        subj = dataclasses.replace(subj, seed=subj.seed + 7919 * attempt)
-    f = scenario.forearm
-    task = VirtualUserTask(scheme=scheme, start_q=tuple(start_q), grasp_q=tuple(grasp_q),
-                           lift_height_m=f.lift_height, rotate_deg=f.rotate_angle_deg,
-                           hold_s=f.hold_duration, trigger="flexor", csc_wrist_rotation_s=wrist_s,
-                           csc_wrist_channel=wrist_ch, forearm_roll_offset_rad=off,
-                           object_class=classes.index(name) if scheme != "csc" else -1)
+    task, subj, grasp_q, start_q = _user_task(scenario, station, attempt, classes, csc_params)
 
     b = DiagramBuilder()
     st = b.AddSystem(station.diagram)
@@ -159,62 +231,21 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
     calibration = emg.run_calibration_protocol(emg.EmgSource(src_params))
     esrc, dec = emg.add_emg(b, src_params, emg.EmgDecoderParams(calibration=calibration))
     b.Connect(user.GetOutputPort("muscle_activation"), esrc.GetInputPort("muscle_activation"))
-
-    sensor = imu.add_imu(b, plant, plant.GetFrameByName("imu", hand),
-                         imu.ImuParams(anti_alias_period_s=scenario.step, seed=seed), source=st)
-    est, ges = imu.add_imu_gestures(b, sensor.GetOutputPort("measurement"))
-    # the forearm's roll, not the palm's: remove the wrist angle (plant state -> wrist q)
-    wrist = plant.GetJointByName("wrist", hand)
-    sel = np.zeros((1, plant.num_positions() + plant.num_velocities()))
-    sel[0, wrist.position_start()] = 1.0
-    wsel = b.AddNamedSystem("wrist_angle", MatrixGain(sel))
-    b.Connect(st.GetOutputPort("plant_state"), wsel.get_input_port())
-    b.Connect(wsel.get_output_port(), est.GetInputPort("wrist_angle"))
+    sensor, est, ges = _add_forearm_roll_estimate(b, scenario, station, st, seed)
 
     loggers = {}
-    period = 1.0 / scenario.outputs.log_rate
-    if scheme in ("sac", "sap"):
-        query = st.GetOutputPort("query_object")
-        tof = distance.add_distance_sensor(b, plant, station.scene_graph, plant.GetFrameByName("tof_sensor", hand),
-                                           distance.DistanceSensorParams(seed=seed), query_port=query)
-        cam = camera.add_palm_camera(b, plant, station.scene_graph, plant.GetFrameByName("palm_camera", hand),
-                                     query_port=query)
-        labels = {k: name for k in camera.object_labels(plant, {name: station.object_instance})}
-        rec = b.AddNamedSystem("recognizer", ConfusionMatrixRecognizer(
-            classes, labels, confusion=ep.recognizer_accuracy, params=RecognizerParams(), seed=seed))
-        for port in ("color_image", "label_image", "capture_count"):
-            b.Connect(cam.GetOutputPort(port), rec.GetInputPort(port))
-        pdb = prosthesis_grasp_database(grasp_db, ep.top_wrist_gain, ep.side_wrist_gain)
-        ctrl = b.AddNamedSystem("controller", SemiAutonomousController(
-            pdb, object_db, classes, SemiAutonomousParams(scheme=scheme, distance_threshold_m=ep.distance_threshold_m)))
-        traj = b.AddNamedSystem("trajectory_source", SynergyTrajectorySource(pdb, object_db))
-        b.Connect(rec.GetOutputPort("object_class"), ctrl.GetInputPort("object_class"))
-        b.Connect(rec.GetOutputPort("recognition_count"), ctrl.GetInputPort("recognition_count"))
-        b.Connect(ges.GetOutputPort("approach"), ctrl.GetInputPort("approach"))
-        b.Connect(ges.GetOutputPort("shake_count"), ctrl.GetInputPort("shake_count"))
-        b.Connect(tof.GetOutputPort("distance"), ctrl.GetInputPort("distance"))
-        b.Connect(tof.GetOutputPort("status"), ctrl.GetInputPort("distance_status"))
-        b.Connect(traj.GetOutputPort("phase"), ctrl.GetInputPort("trajectory_phase"))
-        b.Connect(ctrl.GetOutputPort("capture_request"), cam.GetInputPort("capture_request"))
-        for port in ("grasp_index", "command", "closing_rate"):
-            b.Connect(ctrl.GetOutputPort(port), traj.GetInputPort(port))
-        roll = b.AddNamedSystem("forearm_roll", MatrixGain(np.array([[1.0, 0.0]])))
-        b.Connect(est.GetOutputPort("roll_pitch"), roll.get_input_port())
-        b.Connect(roll.get_output_port(), traj.GetInputPort("forearm_roll"))
-        hand_source = traj
-        loggers["distance"] = LogVectorOutput(tof.GetOutputPort("distance"), b, 1 / 30.0)
-        loggers["distance_status"] = LogVectorOutput(tof.GetOutputPort("status"), b, 1 / 30.0)
+    if ep.scheme in SEMI_AUTONOMOUS_SCHEMES:
+        ctrl, hand_source = _add_semi_autonomous(b, scenario, station, st, est, ges, classes, grasp_db,
+                                                 object_db, seed, loggers)
     else:
-        ctrl = b.AddNamedSystem("controller", SequentialController(csc_params))
-        b.Connect(st.GetOutputPort("motor_state"), ctrl.GetInputPort("motor_state"))
-        hand_source = ctrl
-        loggers["mode"] = LogVectorOutput(ctrl.GetOutputPort("mode"), b, 0.02)
+        ctrl, hand_source = _add_sequential(b, st, csc_params, loggers)
     # every scheme: EMG commands in, hand command out, the hand's display back to the user
     b.Connect(dec.GetOutputPort("command_counts"), ctrl.GetInputPort("command_counts"))
     b.Connect(dec.GetOutputPort("active"), ctrl.GetInputPort("emg_active"))
     b.Connect(hand_source.GetOutputPort("hand_command"), st.GetInputPort("hand_command"))
     b.Connect(hand_source.GetOutputPort("effort_limit"), st.GetInputPort("motor_effort_limit"))
     b.Connect(ctrl.GetOutputPort("display"), user.GetInputPort("display"))
+    period = 1.0 / scenario.outputs.log_rate
     loggers["display"] = LogVectorOutput(ctrl.GetOutputPort("display"), b, 0.02)
     loggers["state"] = LogVectorOutput(st.GetOutputPort("plant_state"), b, period)
     loggers["motor"] = LogVectorOutput(st.GetOutputPort("motor_state"), b, period)
