@@ -566,6 +566,7 @@ def run_calibration_protocol(source: EmgSource, params: EmgDecoderParams | None 
 # ---------------------------------------------------------------------------------------------
 # Command state machine modes.
 _IDLE, _PENDING_F, _PENDING_E, _HELD_F, _HELD_E, _WAIT_RELEASE = range(6)
+_EPS = 1e-9  # slack of the debounce, release and window timers (sums of frame periods)
 
 
 class EmgDecoder(LeafSystem):
@@ -613,6 +614,8 @@ class EmgDecoder(LeafSystem):
         self._release = p.release_s
         self._window = p.co_contraction_window_s
         self._hold = p.fault_hold_s
+        self._on_mode = {_IDLE: self._on_idle, _PENDING_F: self._on_pending, _PENDING_E: self._on_pending,
+                         _HELD_F: self._on_held, _HELD_E: self._on_held, _WAIT_RELEASE: self._on_wait_release}
 
         names = ["env", "norm", "active", "counts", "last", "sustained", "iemg", "fault", "flags",
                  "on_t", "off_t", "flat_n", "prev", "fault_t", "mode", "pending_t"]
@@ -655,7 +658,7 @@ class EmgDecoder(LeafSystem):
         x = context.get_discrete_state(self._state).value().copy()
         frame = np.asarray(self._in.Eval(context), float).reshape(self._n, 2)
         p = self.params
-        dt, n, eps = self._dt, self._n, 1e-9
+        dt, n, eps = self._dt, self._n, _EPS
 
         # --- faults ------------------------------------------------------------------------
         nan = ~np.isfinite(frame)
@@ -707,36 +710,15 @@ class EmgDecoder(LeafSystem):
                 off_t[c] = off_t[c] + dt if norm[c] < p.threshold_off else 0.0
                 if off_t[c] >= self._release - eps:
                     active[c], off_t[c] = False, 0.0
-        both, either = active[0] and active[1], active[0] or active[1]
 
         # --- command logic -----------------------------------------------------------------
         mode = int(x[S["mode"]][0])
         pending_t = float(x[S["pending_t"]][0])
         command = NO_COMMAND
         if any_fault:
-            mode = _WAIT_RELEASE
-        elif mode == _IDLE:
-            if both:
-                command, mode = CO_CONTRACTION, _WAIT_RELEASE
-            elif either:
-                mode, pending_t = (_PENDING_F if active[FLEXOR] else _PENDING_E), 0.0
-                if self._window <= 0:
-                    command = FLEXOR_PULSE if active[FLEXOR] else EXTENSOR_PULSE
-                    mode = _HELD_F if active[FLEXOR] else _HELD_E
-        elif mode in (_PENDING_F, _PENDING_E):
-            c = FLEXOR if mode == _PENDING_F else EXTENSOR
-            pending_t += dt
-            if both:
-                command, mode = CO_CONTRACTION, _WAIT_RELEASE
-            elif pending_t >= self._window - eps or not active[c]:
-                command = FLEXOR_PULSE if c == FLEXOR else EXTENSOR_PULSE
-                mode = (_HELD_F if c == FLEXOR else _HELD_E) if active[c] else _IDLE
-        elif mode in (_HELD_F, _HELD_E):
-            c = FLEXOR if mode == _HELD_F else EXTENSOR
-            if not active[c]:
-                mode = _WAIT_RELEASE if either else _IDLE
-        if mode == _WAIT_RELEASE and not either and not any_fault:
-            mode = _IDLE
+            mode = _WAIT_RELEASE  # no commands until both channels are released
+        else:
+            mode, pending_t, command = self._on_mode[mode](mode, pending_t, active)
         if command != NO_COMMAND:
             x[S["counts"].start + command - 1] += 1
             x[S["last"]] = [command, context.get_time()]
@@ -759,6 +741,43 @@ class EmgDecoder(LeafSystem):
         x[S["mode"]] = mode
         x[S["pending_t"]] = pending_t
         discrete_state.set_value(self._state, x)
+
+    # Command modes: each handler takes the mode, the pending time and the channels' ``active``
+    # flags of this frame and returns the new (mode, pending_t, command).
+    def _on_idle(self, mode: int, pending_t: float, active: list[bool]) -> tuple[int, float, int]:
+        """No command under way: a co-contraction, or the onset of one channel."""
+        if active[0] and active[1]:
+            return _WAIT_RELEASE, pending_t, CO_CONTRACTION
+        if active[0] or active[1]:
+            if self._window <= 0:
+                return ((_HELD_F if active[FLEXOR] else _HELD_E), 0.0,
+                        FLEXOR_PULSE if active[FLEXOR] else EXTENSOR_PULSE)
+            return (_PENDING_F if active[FLEXOR] else _PENDING_E), 0.0, NO_COMMAND
+        return mode, pending_t, NO_COMMAND
+
+    def _on_pending(self, mode: int, pending_t: float, active: list[bool]) -> tuple[int, float, int]:
+        """One channel's onset: wait up to the co-contraction window for the other, else a pulse."""
+        c = FLEXOR if mode == _PENDING_F else EXTENSOR
+        pending_t += self._dt
+        if active[0] and active[1]:
+            return _WAIT_RELEASE, pending_t, CO_CONTRACTION
+        if pending_t >= self._window - _EPS or not active[c]:
+            command = FLEXOR_PULSE if c == FLEXOR else EXTENSOR_PULSE
+            return ((_HELD_F if c == FLEXOR else _HELD_E) if active[c] else _IDLE), pending_t, command
+        return mode, pending_t, NO_COMMAND
+
+    def _on_held(self, mode: int, pending_t: float, active: list[bool]) -> tuple[int, float, int]:
+        """A pulse's muscle still held (its sustained level is output) until it is released."""
+        c = FLEXOR if mode == _HELD_F else EXTENSOR
+        if not active[c]:
+            mode = _WAIT_RELEASE if (active[0] or active[1]) else _IDLE
+        return mode, pending_t, NO_COMMAND
+
+    def _on_wait_release(self, mode: int, pending_t: float, active: list[bool]) -> tuple[int, float, int]:
+        """After a co-contraction or a fault: back to idle once both channels are released."""
+        if not (active[0] or active[1]):
+            mode = _IDLE
+        return mode, pending_t, NO_COMMAND
 
 
 def add_emg(builder, source_params: EmgSourceParams | None = None,
