@@ -1,7 +1,11 @@
-"""Geometric primitives of the study objects and their signed distance functions.
+"""Geometric primitives of the human studies' objects and their signed distance functions.
 
-Sizes and masses follow ``shared/objects.md`` (YCB values where marked there, estimates
-otherwise) and thesis Table 4.1 for the handover objects. The grasp synthesis closes the hand
+An object the simulation also models (``drake_prosthesis.plant.objects``, sizes and masses of
+``shared/objects.md``) takes its grasp diameter and mass from that model, so each number has
+one home; the primitive adds what the model does not say (a handle's length, skin friction).
+The other objects' sizes are estimates, and the handover objects' masses are thesis Table 4.1's
+(its plate is a lighter one, 87 g, than the simulated YCB plate); the mustard bottle is a 55 mm
+cylinder and the strawberry a 44 mm sphere here, the human studies' approximations. The grasp synthesis closes the hand
 model onto these shapes, so every posture follows from the object's geometry.
 """
 
@@ -10,6 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from drake_prosthesis.plant.objects import OBJECTS as SIM_OBJECTS
 
 
 @dataclass(frozen=True)
@@ -75,39 +81,59 @@ def _box(name, x_mm, y_mm, z_mm, g, mu=0.6):
     return ObjectShape(name, "box", (x_mm / 1e3, y_mm / 1e3, z_mm / 1e3), g / 1e3, mu)
 
 
+def _model(name: str):
+    """The simulated object of the same name: the one home of its size and mass."""
+    return SIM_OBJECTS[name.replace(" ", "_").replace("-", "_")]
+
+
+def _model_cyl(name, len_mm, mu=0.6):
+    """A cylinder of a simulated object: its grasp diameter and mass from the model."""
+    m = _model(name)
+    return ObjectShape(name, "cylinder", (m.grasp_diameter, len_mm / 1e3), m.mass, mu)
+
+
+def _model_sph(name, mu=0.7):
+    m = _model(name)
+    return ObjectShape(name, "sphere", (m.grasp_diameter,), m.mass, mu)
+
+
+def _model_box(name, x_mm, y_mm, z_mm, mu=0.6):
+    return ObjectShape(name, "box", (x_mm / 1e3, y_mm / 1e3, z_mm / 1e3), _model(name).mass, mu)
+
+
 # One library; the studies pick from it. For boxes the hand closes across local x.
 OBJECTS: dict[str, ObjectShape] = {o.name: o for o in [
     # cylinders / handles
-    _cyl("spoon", 12, 195, 30, 0.5), _cyl("pen", 10, 140, 16, 0.5),
-    _cyl("marker", 18, 130, 20, 0.5), _cyl("fizzy tablets", 30, 150, 90, 0.5),
-    _cyl("screwdriver", 31, 215, 159, 0.6), _cyl("hammer", 30, 330, 796, 0.7),
-    _cyl("banana", 36, 190, 66, 0.6), _cyl("broom handle", 25, 400, 250, 0.5),
+    _model_cyl("spoon", 195, 0.5), _model_cyl("pen", 140, 0.5),
+    _model_cyl("marker", 130, 0.5), _model_cyl("fizzy tablets", 150, 0.5),
+    _model_cyl("screwdriver", 215, 0.6), _model_cyl("hammer", 330, 0.7),
+    _model_cyl("banana", 190, 0.6), _model_cyl("broom handle", 400, 0.5),
     _cyl("mustard bottle", 55, 175, 603, 0.5), _cyl("potted meat can", 50, 82, 370, 0.5),
-    _cyl("tomato soup can", 66, 101, 349, 0.5), _cyl("cola bottle", 65, 230, 450, 0.5),
-    _cyl("chips can", 75, 250, 205, 0.5), _cyl("water glass", 75, 120, 200, 0.4),
-    _cyl("coffee can", 102, 139, 414, 0.5), _cyl("pitcher handle", 28, 110, 178, 0.6),
-    _cyl("mug", 80, 82, 118, 0.5), _cyl("wine glass stem", 8, 80, 151, 0.4),
+    _model_cyl("tomato soup can", 101, 0.5), _model_cyl("cola bottle", 230, 0.5),
+    _model_cyl("chips can", 250, 0.5), _model_cyl("water glass", 120, 0.4),
+    _model_cyl("coffee can", 139, 0.5), _cyl("pitcher handle", 28, 110, 178, 0.6),
+    _model_cyl("mug", 82, 0.5), _cyl("wine glass stem", 8, 80, 151, 0.4),
     _cyl("champagne glass", 55, 200, 31, 0.4), _cyl("clear plastic cup", 75, 100, 18, 0.5),
-    _cyl("red plastic cup", 90, 120, 27, 0.5), _cyl("brush", 40, 200, 75, 0.6),
+    _cyl("red plastic cup", 90, 120, 27, 0.5), _model_cyl("brush", 200, 0.6),
     # disks (short cylinders, grasped on the rim)
-    _cyl("tuna fish can", 85, 33, 171, 0.5), _cyl("jar lid", 70, 15, 20, 0.5),
-    _cyl("bowl", 159, 53, 147, 0.5), _cyl("plate", 258, 24, 87, 0.4),
-    _cyl("cd", 120, 1.2, 16, 0.4), _cyl("coaster", 95, 5, 25, 0.6),
-    _cyl("lid large", 110, 12, 40, 0.5), _cyl("masking tape", 55, 25, 50, 0.6),
-    _cyl("shoe polish tin", 60, 20, 60, 0.5), _cyl("frisbee", 230, 25, 110, 0.5),
+    _model_cyl("tuna fish can", 33, 0.5), _model_cyl("jar lid", 15, 0.5),
+    _model_cyl("bowl", 53, 0.5), _cyl("plate", 258, 24, 87, 0.4),
+    _model_cyl("cd", 1.2, 0.4), _model_cyl("coaster", 5, 0.6),
+    _model_cyl("lid large", 12, 0.5), _model_cyl("masking tape", 25, 0.6),
+    _model_cyl("shoe polish tin", 20, 0.5), _cyl("frisbee", 230, 25, 110, 0.5),
     # spheres
-    _sph("golf ball", 43, 46), _sph("strawberry", 44, 18), _sph("plum", 52, 25),
-    _sph("lemon", 54, 29), _sph("tennis ball", 65, 58), _sph("pear", 66, 49),
-    _sph("orange", 73, 47), _sph("apple", 75, 68), _sph("softball", 96, 138),
-    _sph("mini soccer ball", 140, 150), _sph("marble", 16, 5, 0.4),
+    _model_sph("golf ball"), _sph("strawberry", 44, 18), _model_sph("plum"),
+    _model_sph("lemon"), _model_sph("tennis ball"), _model_sph("pear"),
+    _model_sph("orange"), _model_sph("apple"), _model_sph("softball"),
+    _sph("mini soccer ball", 140, 150), _model_sph("marble", 0.4),
     # boxes (hand closes across x)
-    _box("credit card", 0.8, 54, 86, 5, 0.4), _box("key", 2.5, 24, 55, 10, 0.4),
+    _model_box("credit card", 0.8, 54, 86, 0.4), _box("key", 2.5, 24, 55, 10, 0.4),
     _box("envelope", 1.0, 110, 220, 15, 0.4), _box("paper sheet", 0.2, 210, 297, 5, 0.3),
-    _box("dice", 16, 16, 16, 5, 0.5), _box("toy block", 30, 30, 30, 25, 0.6),
-    _box("wood block", 85, 85, 200, 729, 0.6), _box("band-aid package", 20, 95, 75, 30, 0.5),
+    _model_box("dice", 16, 16, 16, 0.5), _model_box("toy block", 30, 30, 30, 0.6),
+    _model_box("wood block", 85, 85, 200, 0.6), _box("band-aid package", 20, 95, 75, 30, 0.5),
     _box("rusk box", 40, 110, 90, 225, 0.5), _box("green soup packet", 15, 120, 160, 80, 0.5),
     _box("powdered sugar box", 45, 90, 150, 500, 0.5), _box("pasta box", 45, 140, 220, 46, 0.5),
-    _box("eraser", 12, 20, 50, 20, 0.7), _box("phone", 9, 70, 145, 180, 0.4),
+    _model_box("eraser", 12, 20, 50, 0.7), _box("phone", 9, 70, 145, 180, 0.4),
     _box("book", 30, 150, 220, 400, 0.5), _box("sponge", 25, 70, 110, 15, 0.9),
     _box("ticket", 0.3, 30, 60, 1, 0.4), _box("ruler", 3, 30, 300, 30, 0.4),
     _box("cardboard", 4, 100, 150, 40, 0.6), _box("cracker", 5, 50, 50, 8, 0.6),
