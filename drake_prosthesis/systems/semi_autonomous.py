@@ -166,6 +166,17 @@ class _Memory:
         return m
 
 
+@dataclass(frozen=True)
+class _Tick:
+    """What one FSM update sees besides the memory."""
+
+    t: float
+    dt_state: float  # time since the state was entered
+    command: bool    # a new EMG command of the trigger kind
+    shake: bool      # a new shake
+    flexor: bool     # the flexor is active (SAP closing)
+
+
 class SemiAutonomousController(LeafSystem):
     """SAC / SAP grasp suggestion and execution FSM (thesis 5.4.1, Fig. 5.6).
 
@@ -225,6 +236,10 @@ class SemiAutonomousController(LeafSystem):
         self._dist_status = self.DeclareVectorInputPort("distance_status", 1)
         self._phase = self.DeclareVectorInputPort("trajectory_phase", 1)
 
+        self._on_state = {HandState.IDLE: self._on_idle, HandState.RECOGNIZING: self._on_recognizing,
+                          HandState.SUGGESTING: self._on_suggesting, HandState.PRESHAPING: self._on_preshaping,
+                          HandState.CLOSING: self._on_closing, HandState.HOLDING: self._on_holding,
+                          HandState.OPENING: self._on_opening}
         self._mem = self.DeclareAbstractState(Value[object](_Memory()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(p.period, 0.0, self._update)
         ticket = {self.abstract_state_ticket(self._mem)}
@@ -306,7 +321,6 @@ class SemiAutonomousController(LeafSystem):
 
     # -- update ------------------------------------------------------------------------------
     def _update(self, context: Context, state: State) -> None:
-        p = self.params
         t = context.get_time()
         m = copy.copy(context.get_abstract_state(int(self._mem)).get_value())
         m.history = list(m.history)
@@ -322,78 +336,93 @@ class SemiAutonomousController(LeafSystem):
         active = self._read(self._active, context, np.zeros(2))
         flexor = bool(active[0] > 0.5)
         s = HandState(m.state)
-        dt_state = t - m.t_enter
-
-        if s is HandState.IDLE:
-            if command:
-                m.captures += 1
-                m.accepted_commands += 1
-                m.seen_recognitions = float(self._read(self._nrec, context, [0.0])[0])
-                self._enter(m, HandState.RECOGNIZING, t)
-        elif s is HandState.RECOGNIZING:
-            n = float(self._read(self._nrec, context, [m.seen_recognitions])[0])
-            if shake:
-                self._enter(m, HandState.IDLE, t, SacMessage.ABORTED)
-            elif n > m.seen_recognitions:
-                m.seen_recognitions = n
-                k = int(round(float(self._read(self._class, context, [-1.0])[0])))
-                name = self.class_names[k] if 0 <= k < len(self.class_names) else None
-                if name is None:
-                    self._enter(m, HandState.IDLE, t, SacMessage.NOT_RECOGNIZED)
-                elif name not in self._grasps:
-                    self._enter(m, HandState.IDLE, t, SacMessage.NO_GRASP)
-                else:
-                    m.candidate = self.candidates.index(name)
-                    self._suggest(m, float(self._read(self._approach, context, [-1.0])[0]))
-                    self._enter(m, HandState.SUGGESTING, t)
-            elif dt_state >= p.recognition_timeout_s:
-                self._enter(m, HandState.IDLE, t, SacMessage.RECOGNITION_TIMEOUT)
-        elif s is HandState.SUGGESTING:
-            if shake:  # switch the suggested object
-                m.candidate = (m.candidate + 1) % len(self.candidates)
-                m.approach = -1
-            self._suggest(m, float(self._read(self._approach, context, [-1.0])[0]))
-            if command:
-                m.accepted_commands += 1
-                m.command = int(GraspCommand.PRESHAPE)
-                m.sap_armed = False
-                self._enter(m, HandState.PRESHAPING, t)
-            elif dt_state >= p.suggestion_timeout_s:
-                self._enter(m, HandState.IDLE, t, SacMessage.TIMEOUT)
-        elif s is HandState.PRESHAPING:
-            if shake:
-                self._enter(m, HandState.OPENING, t, SacMessage.ABORTED)
-            elif p.scheme == "sac":
-                d = self._read(self._dist, context, [math.inf])[0]
-                ok = self._read(self._dist_status, context, [0.0])[0] in USABLE_STATUS
-                if ok and d < p.distance_threshold_m and dt_state >= p.min_preshape_s:
-                    m.command, m.closing_rate = int(GraspCommand.CLOSE), 1.0
-                    self._enter(m, HandState.CLOSING, t)
-            else:  # SAP: a new flexor contraction starts the closing
-                if not flexor:
-                    m.sap_armed = True
-                elif m.sap_armed:
-                    m.command, m.closing_rate = int(GraspCommand.CLOSE), 1.0
-                    self._enter(m, HandState.CLOSING, t)
-        elif s is HandState.CLOSING:
-            if shake:
-                self._enter(m, HandState.OPENING, t, SacMessage.ABORTED)
-            else:
-                if p.scheme == "sap":
-                    m.closing_rate = 1.0 if flexor else 0.0
-                phase = self._read(self._phase, context, [-1.0])[0]
-                if phase == TrajectoryPhase.HOLDING:
-                    self._enter(m, HandState.HOLDING, t)
-        elif s is HandState.HOLDING:
-            if shake and p.abort_in_holding:
-                self._enter(m, HandState.OPENING, t, SacMessage.ABORTED)
-            elif command:
-                m.accepted_commands += 1
-                self._enter(m, HandState.OPENING, t, SacMessage.RELEASED)
-            elif self._object_lost(m, context, t):
-                m.object_lost_at = t
-                self._enter(m, HandState.OPENING, t, SacMessage.OBJECT_LOST)
-        elif s is HandState.OPENING:
-            if dt_state >= p.opening_time_s:
-                self._enter(m, HandState.IDLE, t, SacMessage(m.message))
+        self._on_state[s](m, context, _Tick(t, t - m.t_enter, command, shake, flexor))
         state.get_mutable_abstract_state(int(self._mem)).set_value(m)
+
+    # State handlers: each updates the memory ``m`` (a copy) for one tick in its state.
+    def _on_idle(self, m: _Memory, context: Context, tick: _Tick) -> None:
+        """Hand open: an EMG command takes an image."""
+        if tick.command:
+            m.captures += 1
+            m.accepted_commands += 1
+            m.seen_recognitions = float(self._read(self._nrec, context, [0.0])[0])
+            self._enter(m, HandState.RECOGNIZING, tick.t)
+
+    def _on_recognizing(self, m: _Memory, context: Context, tick: _Tick) -> None:
+        """Waiting for the recognizer: suggest a known object, else back to IDLE."""
+        n = float(self._read(self._nrec, context, [m.seen_recognitions])[0])
+        if tick.shake:
+            self._enter(m, HandState.IDLE, tick.t, SacMessage.ABORTED)
+        elif n > m.seen_recognitions:
+            m.seen_recognitions = n
+            k = int(round(float(self._read(self._class, context, [-1.0])[0])))
+            name = self.class_names[k] if 0 <= k < len(self.class_names) else None
+            if name is None:
+                self._enter(m, HandState.IDLE, tick.t, SacMessage.NOT_RECOGNIZED)
+            elif name not in self._grasps:
+                self._enter(m, HandState.IDLE, tick.t, SacMessage.NO_GRASP)
+            else:
+                m.candidate = self.candidates.index(name)
+                self._suggest(m, float(self._read(self._approach, context, [-1.0])[0]))
+                self._enter(m, HandState.SUGGESTING, tick.t)
+        elif tick.dt_state >= self.params.recognition_timeout_s:
+            self._enter(m, HandState.IDLE, tick.t, SacMessage.RECOGNITION_TIMEOUT)
+
+    def _on_suggesting(self, m: _Memory, context: Context, tick: _Tick) -> None:
+        """Suggestion shown: the approach follows the IMU, a shake switches the object, a command accepts."""
+        if tick.shake:  # switch the suggested object
+            m.candidate = (m.candidate + 1) % len(self.candidates)
+            m.approach = -1
+        self._suggest(m, float(self._read(self._approach, context, [-1.0])[0]))
+        if tick.command:
+            m.accepted_commands += 1
+            m.command = int(GraspCommand.PRESHAPE)
+            m.sap_armed = False
+            self._enter(m, HandState.PRESHAPING, tick.t)
+        elif tick.dt_state >= self.params.suggestion_timeout_s:
+            self._enter(m, HandState.IDLE, tick.t, SacMessage.TIMEOUT)
+
+    def _on_preshaping(self, m: _Memory, context: Context, tick: _Tick) -> None:
+        """Preshape played: close on a near distance reading (SAC) or a new flexor contraction (SAP)."""
+        p = self.params
+        if tick.shake:
+            self._enter(m, HandState.OPENING, tick.t, SacMessage.ABORTED)
+        elif p.scheme == "sac":
+            d = self._read(self._dist, context, [math.inf])[0]
+            ok = self._read(self._dist_status, context, [0.0])[0] in USABLE_STATUS
+            if ok and d < p.distance_threshold_m and tick.dt_state >= p.min_preshape_s:
+                m.command, m.closing_rate = int(GraspCommand.CLOSE), 1.0
+                self._enter(m, HandState.CLOSING, tick.t)
+        else:  # SAP: a new flexor contraction starts the closing
+            if not tick.flexor:
+                m.sap_armed = True
+            elif m.sap_armed:
+                m.command, m.closing_rate = int(GraspCommand.CLOSE), 1.0
+                self._enter(m, HandState.CLOSING, tick.t)
+
+    def _on_closing(self, m: _Memory, context: Context, tick: _Tick) -> None:
+        """Closing (SAP: while the flexor is active) until the trajectory source holds."""
+        if tick.shake:
+            self._enter(m, HandState.OPENING, tick.t, SacMessage.ABORTED)
+        else:
+            if self.params.scheme == "sap":
+                m.closing_rate = 1.0 if tick.flexor else 0.0
+            phase = self._read(self._phase, context, [-1.0])[0]
+            if phase == TrajectoryPhase.HOLDING:
+                self._enter(m, HandState.HOLDING, tick.t)
+
+    def _on_holding(self, m: _Memory, context: Context, tick: _Tick) -> None:
+        """Holding: open on a shake, a release command or a lost object."""
+        if tick.shake and self.params.abort_in_holding:
+            self._enter(m, HandState.OPENING, tick.t, SacMessage.ABORTED)
+        elif tick.command:
+            m.accepted_commands += 1
+            self._enter(m, HandState.OPENING, tick.t, SacMessage.RELEASED)
+        elif self._object_lost(m, context, tick.t):
+            m.object_lost_at = tick.t
+            self._enter(m, HandState.OPENING, tick.t, SacMessage.OBJECT_LOST)
+
+    def _on_opening(self, m: _Memory, context: Context, tick: _Tick) -> None:
+        """Hand opening: IDLE after ``opening_time_s``, keeping the message."""
+        if tick.dt_state >= self.params.opening_time_s:
+            self._enter(m, HandState.IDLE, tick.t, SacMessage(m.message))
