@@ -295,3 +295,21 @@ def load(path: str | Path, verify_hash: bool = True) -> AnyData:
     container = {"kinematic": KinematicGraspData, "handover": HandoverForceData,
                  "prosthesis_demos": ProsthesisDemoData}[kind]
     return container(trials=trials, metadata=meta)
+
+
+def data_files_of_kind(folder: str | Path, kind: str) -> list[Path]:
+    """The data files of one ``kind`` (``"static"``, ``"kinematic"``, ``"handover"``,
+    ``"prosthesis_demos"``) in ``folder``, e.g. one written by ``data generate all``.
+
+    A file counts when its JSON sidecar is readable, names that kind and has its NPZ beside it;
+    nothing is validated beyond that (:func:`load` does). Returns the NPZ paths, sorted by name.
+    """
+    found = []
+    for side in sorted(Path(folder).glob("*.json")):
+        try:
+            meta = json.loads(side.read_text())
+        except (OSError, ValueError):
+            continue
+        if isinstance(meta, dict) and meta.get("kind") == kind and side.with_suffix(".npz").exists():
+            found.append(side.with_suffix(".npz"))
+    return found

@@ -170,8 +170,8 @@ def evaluation_objects(grasp_types: Sequence[str] | None = None,
     """
     from drake_prosthesis.datasets.static_study import STATIC_OBJECTS
     from drake_prosthesis.plant.objects import OBJECTS
-    from drake_prosthesis.synergies.commands import NOVEL_OBJECTS_5_2
-    from drake_prosthesis.synergies.prosthesis_mapping import PROSTHESIS_GRASP_TYPES
+    from drake_prosthesis.synergies.prosthesis_mapping import (
+        NOVEL_OBJECTS_5_2, PROSTHESIS_GRASP_TYPES)
 
     types = list(grasp_types or PROSTHESIS_GRASP_TYPES)
     for gt in types:

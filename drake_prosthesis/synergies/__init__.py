@@ -2,8 +2,10 @@
 
 Postural synergies (:mod:`.postural`), kinematic and arm synergies (:mod:`.kinematic`), synergy
 primitives (:mod:`.vmp`), the posture -> prosthesis motor mapping (:mod:`.prosthesis_mapping`)
-and force synergies (:mod:`.force` and its companions). torch is imported only when a model that
-needs it is trained or loaded.
+and force synergies (:mod:`.force` and its companions). The pipelines that train and evaluate
+them on a data set, writing models, figures and metrics, are :mod:`.pipelines` (chapter 3) and
+:mod:`.force_pipeline` (chapter 4). torch is imported only when a model that needs it is trained
+or loaded.
 """
 
 from drake_prosthesis.synergies.kinematic import ArmSynergies, KinematicSynergies

@@ -42,6 +42,15 @@ MMM_HAND_LENGTH_M = 0.108 * 1.70
 N_JOINTS = 16
 FORMAT_VERSION = 1
 
+#: Thesis numbers for the human study (3.1.4, 5.2), reported beside ours.
+THESIS_POSTURAL = {
+    "size_input_error_reduction_pct": 26.0,   # AE-2 + size vs AE-2 (Fig. 3.9)
+    "cluster_distance_pinch_cylindrical": 0.50,
+    "cluster_distance_spherical_disk": 0.25,
+    "prosthesis_success_overall_pct": 84.9,
+    "prosthesis_success_power_pct": 94.0,
+}
+
 
 # ----------------------------------------------------------------------------------------------
 # input checking

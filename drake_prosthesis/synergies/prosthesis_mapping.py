@@ -24,6 +24,16 @@ FINGER_MOTOR_JOINTS = ("IMCP", "IPIP", "MMCP", "MPIP", "RMCP", "RPIP", "LMCP", "
 #: Grasp types the prosthesis can perform (fixed thumb opposition excludes lateral grasps).
 PROSTHESIS_GRASP_TYPES = ("cylindrical", "spherical", "disk", "pinch")
 
+#: Novel objects of thesis 5.2 per prosthesis grasp type, by their names in the object database
+#: (thesis: coke bottle, fizzy tablets, canned meat / pear, strawberry, plum / chips, water glass,
+#: powdered sugar / bandaid package, rusk, green soup).
+NOVEL_OBJECTS_5_2 = {
+    "cylindrical": ["cola bottle", "fizzy tablets", "potted meat can"],
+    "spherical": ["pear", "strawberry", "plum"],
+    "disk": ["chips can", "water glass", "powdered sugar box"],
+    "pinch": ["band-aid package", "rusk box", "green soup packet"],
+}
+
 
 def _default_rom() -> dict[str, tuple[float, float]]:
     """Open / closed angles (rad) per mapped joint: the human hand model's flexion limits, with
