@@ -1,6 +1,5 @@
 """Evaluation of force synergies and the ``train force`` command (thesis 4.3.4)."""
 
-import argparse
 import json
 import sys
 import types
@@ -11,7 +10,8 @@ import torch
 from test_force_toydata import make_sequences
 
 from drake_prosthesis.errors import UserError
-from drake_prosthesis.synergies import force_commands
+from drake_prosthesis.cli import build_parser
+from drake_prosthesis.synergies import force_pipeline
 from drake_prosthesis.synergies.force_eval import (
     compare_epsilon,
     final_force_epsilon,
@@ -105,25 +105,17 @@ def test_epsilon_with_project_grasp_quality():
 # -- command -------------------------------------------------------------------------------------
 
 
-def _parser():
-    parser = argparse.ArgumentParser(prog="drake-prosthesis")
-    sub = parser.add_subparsers(dest="command")
-    train = sub.add_parser("train").add_subparsers(dest="what")
-    force_commands.register_train(train)
-    return parser
-
-
 def _toy_study():
     x, y = make_sequences(n_per_type=8, n_time=16)
     times = [np.linspace(0.0, 0.8, 16)] * len(x)
-    return force_commands.ForceStudy(forces=list(x), times=times, grasp_types=list(y),
+    return force_pipeline.ForceStudy(forces=list(x), times=times, grasp_types=list(y),
                                      description={"synthetic": True, "seed": 0})
 
 
 def test_train_force_command_writes_models_metrics_and_resumes(tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr(force_commands, "load_study", lambda path, seed: _toy_study())
+    monkeypatch.setattr(force_pipeline, "load_force_study", lambda path, seed: _toy_study())
     out = tmp_path / "force"
-    args = _parser().parse_args(["train", "force", "--epochs", "2", "--out", str(out),
+    args = build_parser().parse_args(["train", "force", "--epochs", "2", "--out", str(out),
                                  "--n-time", "12", "--threads", "1"])
     assert args.func(args) == 0
     for name in ("metrics.json", "analysis.json", "temporal_model.npz", "dynamic_model.pt",
@@ -138,7 +130,7 @@ def test_train_force_command_writes_models_metrics_and_resumes(tmp_path, monkeyp
     assert m["reproduction"]["dynamic_test_error_n"]["ours_synthetic"] > 0
     assert "synthetic" in m["note"]
     # a second run with more epochs continues from the checkpoint of the first
-    args = _parser().parse_args(["train", "force", "--epochs", "2", "--out", str(out),
+    args = build_parser().parse_args(["train", "force", "--epochs", "2", "--out", str(out),
                                  "--n-time", "12", "--no-figures", "--threads", "1"])
     assert args.func(args) == 0
     assert "resumed from epoch 4" in capsys.readouterr().out
@@ -148,23 +140,23 @@ def test_load_study_from_saved_handover_file_and_folder(tmp_path):
     datasets = pytest.importorskip("drake_prosthesis.datasets")
     data = datasets.generate_handover_study(seed=3, n_grasps=16)
     path = datasets.save(data, tmp_path / "study")
-    study = force_commands.load_study(str(path), seed=0)
+    study = force_pipeline.load_force_study(str(path), seed=0)
     assert len(study.forces) == 16 and study.synthetic
     assert all(f.shape[1] == 18 for f in study.forces)
-    assert len(force_commands.load_study(str(tmp_path), seed=0).forces) == 16
+    assert len(force_pipeline.load_force_study(str(tmp_path), seed=0).forces) == 16
     pos, nrm, center, mu = study.frames(0)  # hand pose for the epsilon check
     assert pos.shape == nrm.shape == (18, 3) and center.shape == (3,) and mu > 0
     assert np.allclose(np.linalg.norm(nrm, axis=1), 1.0)
     empty = tmp_path / "empty"
     empty.mkdir()
     with pytest.raises(UserError, match="no handover force data"):
-        force_commands.load_study(str(empty), seed=0)
+        force_pipeline.load_force_study(str(empty), seed=0)
 
 
 def test_train_force_bad_input(tmp_path):
-    args = _parser().parse_args(["train", "force", "--epochs", "-1"])
+    args = build_parser().parse_args(["train", "force", "--epochs", "-1"])
     with pytest.raises(UserError, match="--epochs"):
         args.func(args)
-    args = _parser().parse_args(["train", "force", "--data", str(tmp_path / "missing")])
+    args = build_parser().parse_args(["train", "force", "--data", str(tmp_path / "missing")])
     with pytest.raises(UserError, match="no such file"):
         args.func(args)

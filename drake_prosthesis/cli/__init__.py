@@ -1,27 +1,21 @@
 """The ``drake-prosthesis`` command line.
 
-Each command group lives beside the code it drives and exposes ``register(subparsers)``;
-this module only wires them together, so a group's heavy imports (Drake, torch) happen
-only when that group runs.
+One module per command group, each with ``register(subparsers)``: argparse setup, argument
+checks, calls into the library and printing, nothing else. A group imports what it drives (Drake,
+torch) only when it runs.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import os
 import sys
 
+from drake_prosthesis.cli import data, database, evaluate, simulate, study, train
 from drake_prosthesis.errors import UserError
 
-# The module of every command group; each defines register(subparsers).
-_COMMAND_MODULES = [
-    "drake_prosthesis.commands_simulate",
-    "drake_prosthesis.datasets.commands",
-    "drake_prosthesis.synergies.commands",
-    "drake_prosthesis.grasp_db.commands",
-    "drake_prosthesis.study.commands",
-]
+# In the order of ``drake-prosthesis --help``.
+_GROUPS = (simulate, data, train, database, evaluate, study)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -31,14 +25,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     subparsers.required = True
-    for name in _COMMAND_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as err:
-            if err.name == name:  # group not installed in this build
-                continue
-            raise
-        module.register(subparsers)
+    for group in _GROUPS:
+        group.register(subparsers)
     return parser
 
 
@@ -60,7 +48,3 @@ def main(argv: list[str] | None = None) -> int:
             pass
         return 0
     return int(result or 0)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

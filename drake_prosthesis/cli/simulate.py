@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from drake_prosthesis.errors import UserError
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
@@ -27,8 +29,6 @@ def register(subparsers) -> None:
 def prepare_output_dir(out: Path) -> Path:
     """Create the output folder now, before a long run; a path under a file, or one that cannot
     be written, is a one-line UserError naming it."""
-    from drake_prosthesis.errors import UserError
-
     out = Path(out)
     for parent in [out, *out.parents]:
         if parent.exists() and not parent.is_dir():
@@ -44,9 +44,8 @@ def prepare_output_dir(out: Path) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    from drake_prosthesis.simulation.scenario import default_scenario_path, load_scenario
-
     from drake_prosthesis.resources import resolve_file
+    from drake_prosthesis.simulation.scenario import default_scenario_path, load_scenario
 
     path = resolve_file(args.scenario, "scenario") if args.scenario else default_scenario_path()
     scenario = load_scenario(path)

@@ -1,4 +1,4 @@
-"""``drake-prosthesis study run SPEC`` and ``drake-prosthesis study report DIR``."""
+"""``drake-prosthesis study``: run (or resume), plan and report virtual user studies."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from drake_prosthesis.errors import UserError
 from drake_prosthesis.resources import resolve_file
 
 
-def register_study(subparsers) -> argparse.ArgumentParser:
+def register(subparsers) -> argparse.ArgumentParser:
     """Add the ``study`` command group (``run``, ``report``)."""
     p = subparsers.add_parser(
         "study", help="virtual user studies: CSC vs SAC vs SAP (thesis 5.4.2)",
@@ -43,22 +43,23 @@ def register_study(subparsers) -> argparse.ArgumentParser:
     r.add_argument("--episode-wall-timeout", type=float, default=600.0, metavar="S",
                    help="wall-clock seconds after which an episode is stopped and recorded as "
                         "timed out (default 600; 0: no limit)")
-    r.set_defaults(func=cmd_run)
+    r.set_defaults(func=_run)
 
     rep = sub.add_parser("report", help="write report.md, figures and summary.json of a results folder")
     rep.add_argument("dir", help="results folder of `study run`")
     rep.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
-    rep.set_defaults(func=cmd_report)
+    rep.set_defaults(func=_report)
 
     pl = sub.add_parser("plan", help="list the episodes a study file would run")
     pl.add_argument("spec", help="study YAML")
     pl.add_argument("--allow-episode-function", action="store_true",
                     help="accept an episode_function outside drake_prosthesis (runs its code)")
-    pl.set_defaults(func=cmd_plan)
+    pl.set_defaults(func=_plan)
     return p
 
 
-def cmd_run(args: argparse.Namespace) -> int:
+def _run(args: argparse.Namespace) -> int:
+    from drake_prosthesis.study.executors import make_executor
     from drake_prosthesis.study.report import write_report
     from drake_prosthesis.study.runner import run_study
     from drake_prosthesis.study.spec import load_study_spec
@@ -70,8 +71,6 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise UserError(f"--episode-wall-timeout: must be a number of seconds >= 0, got {args.episode_wall_timeout}")
     out = Path(args.out) if args.out else Path("out") / "study" / spec.name
     t0 = time.perf_counter()
-    from drake_prosthesis.study.executors import make_executor
-
     executor = make_executor(workers=args.workers, ray_address=args.ray_address,  # workers 0: inline
                              use_ray=args.ray, fresh_process=args.fresh_process,
                              timeout_s=args.episode_wall_timeout or None,
@@ -93,7 +92,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 1 if run.errors else 0
 
 
-def cmd_report(args: argparse.Namespace) -> int:
+def _report(args: argparse.Namespace) -> int:
     from drake_prosthesis.study.report import write_report
 
     folder = Path(args.dir)
@@ -104,13 +103,12 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_plan(args: argparse.Namespace) -> int:
+def _plan(args: argparse.Namespace) -> int:
+    from drake_prosthesis.study.executors import resolve_episode_function
     from drake_prosthesis.study.spec import load_study_spec, plan_episodes
 
     spec = load_study_spec(resolve_file(args.spec, "study"), allow_external_episode_function=args.allow_episode_function)
     plan = plan_episodes(spec)
-    from drake_prosthesis.study.executors import resolve_episode_function
-
     check = getattr(resolve_episode_function(spec.episode_function), "validate_episode_spec", None)
     if check is not None:
         for e in plan:

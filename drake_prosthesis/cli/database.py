@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from pathlib import Path
 
@@ -37,17 +38,12 @@ def register(subparsers) -> None:
 
 
 def _find_demos(path: Path) -> Path:
-    if path.is_dir():
-        cands = sorted(path.glob("*.json"))
-        import json
+    """The demonstrations file that ``--demos`` names: the file itself, or the one
+    prosthesis_demos file in a directory."""
+    from drake_prosthesis.datasets.io import data_files_of_kind
 
-        hits = []
-        for c in cands:
-            try:
-                if json.loads(c.read_text()).get("kind") == "prosthesis_demos":
-                    hits.append(c.with_suffix(""))
-            except (ValueError, OSError):
-                continue
+    if path.is_dir():
+        hits = [p.with_suffix("") for p in data_files_of_kind(path, "prosthesis_demos")]
         if not hits:
             raise UserError(f"{path}: no prosthesis_demos data file in this directory "
                             "(make one with `drake-prosthesis data generate prosthesis-demos`)")
@@ -61,8 +57,6 @@ def _find_demos(path: Path) -> Path:
 
 
 def _build(args: argparse.Namespace) -> int:
-    import math
-
     from drake_prosthesis import datasets as ds
     from drake_prosthesis.grasp_db.human_grasp_db import GraspDatabaseParams, build_grasp_database
     from drake_prosthesis.grasp_db.object_database import load_object_database

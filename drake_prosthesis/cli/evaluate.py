@@ -1,22 +1,32 @@
-"""``drake-prosthesis evaluate generated-grasps``: synergy-generated grasps on the prosthesis.
+"""``drake-prosthesis evaluate``: evaluations that run the simulated prosthesis.
 
-Thesis 5.2 (success table, Fig. 5.2b) and the robust epsilon of generated grasps (Fig. 3.11);
-see :mod:`drake_prosthesis.study.generated_grasps`.
+``generated-grasps``: synergy-generated grasps on the prosthesis, thesis 5.2 (success table,
+Fig. 5.2b) and the robust epsilon of generated grasps (Fig. 3.11); see
+:mod:`drake_prosthesis.study.generated_grasps`.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 
 from drake_prosthesis.errors import UserError
 
+_GENERATED_GRASPS = (
+    "Generate grasps from the postural synergies for the ten static-study objects and three "
+    "novel objects per prosthesis grasp type, execute them in simulation with the 4-point "
+    "protocol and write success_table.json/.md, success.png, epsilon.png and grasps.jsonl.")
 
-def register_evaluate(subparsers) -> argparse.ArgumentParser:
-    """Add ``generated-grasps`` to the sub-parsers of the ``evaluate`` group."""
-    p = subparsers.add_parser(
+
+def register(subparsers) -> argparse.ArgumentParser:
+    """Add the ``evaluate`` command group (``generated-grasps``)."""
+    ev = subparsers.add_parser("evaluate", help="evaluate grasps on the simulated prosthesis",
+                               description="Evaluations on the simulated prosthesis (thesis ch. 5).")
+    sub = ev.add_subparsers(dest="evaluate_command", metavar="EVALUATION")
+    sub.required = True
+
+    p = sub.add_parser(
         "generated-grasps", help="execute synergy-generated grasps on the simulated prosthesis "
-        "with the 4-point protocol (thesis 5.2, Fig. 3.11)", description=_cmd.__doc__)
+        "with the 4-point protocol (thesis 5.2, Fig. 3.11)", description=_GENERATED_GRASPS)
     p.add_argument("--model", default=None, metavar="DIR",
                    help="postural synergy model directory (default: the shipped model)")
     p.add_argument("--objects", nargs="+", default=None, metavar="NAME",
@@ -39,22 +49,19 @@ def register_evaluate(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--out", default="out/generated_grasps", metavar="DIR",
                    help="results folder; a rerun with the same options resumes there")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=_cmd)
-    return p
+    p.set_defaults(func=_generated_grasps)
+    return ev
 
 
-def _cmd(args) -> int:
-    """Generate grasps from the postural synergies for the ten static-study objects and three
-    novel objects per prosthesis grasp type, execute them in simulation with the 4-point
-    protocol and write success_table.json/.md, success.png, epsilon.png and grasps.jsonl."""
+def _generated_grasps(args) -> int:
     from drake_prosthesis.study.generated_grasps import GeneratedGraspConfig, run_evaluation
 
+    if args.per_object < 1:
+        raise UserError(f"--per-object must be >= 1, got {args.per_object}")
     cfg = GeneratedGraspConfig(per_object=args.per_object, seed=args.seed,
                                contact_mode=args.contact_mode, time_step=args.time_step,
                                closure_margin=args.closure_margin,
                                hold_duration=args.hold_duration)
-    if args.per_object < 1:
-        raise UserError(f"--per-object must be >= 1, got {args.per_object}")
     s = run_evaluation(args.out, model_dir=args.model, config=cfg, objects=args.objects,
                        grasp_types=args.types, progress=not args.quiet)
     print(f"ours ({s['ours_label']}):")
