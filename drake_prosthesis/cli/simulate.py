@@ -65,9 +65,7 @@ def run(args: argparse.Namespace) -> int:
     written = write_outputs(result, Path(args.out), plots=scenario.outputs.plots and not args.no_plots)
     r = result.report
     if result.variant == "episode":
-        from drake_prosthesis.simulation.episode import print_summary
-
-        print_summary(path, r)
+        _print_episode_summary(path, r)
     else:
         a = r["assessment"]
         print(f"scenario {path}: object {scenario.object.name}, {scenario.forearm.approach} grasp, "
@@ -82,3 +80,19 @@ def run(args: argparse.Namespace) -> int:
     if args.record:
         print("wrote", args.record)
     return 0
+
+
+def _print_episode_summary(path, report: dict) -> None:
+    """The ``simulate`` command's lines for an episode report."""
+    r = report
+    last = r["trials"][-1]
+    a = last["assessment"]
+    print(f"scenario {path}: {r['scheme'].upper()} episode, object {r['object']}, {r['approach']} "
+          f"approach, synthetic {r['scenario']['episode']['subject']} subject")
+    gt = f"{r['grasp_time_s']:.2f} s" if r["grasp_time_s"] is not None else "-"
+    print(f"success {r['success']} in {r['attempts']} attempt(s); score {r['score']}/4 (lifted "
+          f"{a['grasped_and_lifted']}, no slip lifting {a['no_motion_lifting']}, stays in hand "
+          f"{a['stays_in_hand']}, no slip rotating {a['no_motion_rotating']})")
+    print(f"grasp time {gt}; EMG commands {r['emg_commands']}; integrated EMG "
+          f"{r['integrated_emg_mVs']:.3f} mV s")
+    print(f"sim {r['sim_time_s']:.1f} s in {r['wall_time_s']:.1f} s wall")

@@ -114,6 +114,6 @@ def _plan(args: argparse.Namespace) -> int:
         for e in plan:
             check(e)
     for e in plan:
-        print(f"{e['episode_id']}\tsubject {e['subject']}\tblock {e['block']}\ttrial {e['trial']}\tseed {e['seed']}")
+        print(f"{e['episode_id']}\tsubject {e['subject_index']}\tblock {e['block']}\ttrial {e['trial']}\tseed {e['seed']}")
     print(f"{len(plan)} episodes ({sum(e['practice'] for e in plan)} practice)")
     return 0

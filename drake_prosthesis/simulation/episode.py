@@ -464,19 +464,3 @@ def plot_episode(result, out_dir: Path) -> list[Path]:
     fig.savefig(p, dpi=110)
     plt.close(fig)
     return [p]
-
-
-def print_summary(path, report: dict) -> None:
-    """The ``simulate`` command's lines for an episode report."""
-    r = report
-    last = r["trials"][-1]
-    a = last["assessment"]
-    print(f"scenario {path}: {r['scheme'].upper()} episode, object {r['object']}, {r['approach']} "
-          f"approach, synthetic {r['scenario']['episode']['subject']} subject")
-    gt = f"{r['grasp_time_s']:.2f} s" if r["grasp_time_s"] is not None else "-"
-    print(f"success {r['success']} in {r['attempts']} attempt(s); score {r['score']}/4 (lifted "
-          f"{a['grasped_and_lifted']}, no slip lifting {a['no_motion_lifting']}, stays in hand "
-          f"{a['stays_in_hand']}, no slip rotating {a['no_motion_rotating']})")
-    print(f"grasp time {gt}; EMG commands {r['emg_commands']}; integrated EMG "
-          f"{r['integrated_emg_mVs']:.3f} mV s")
-    print(f"sim {r['sim_time_s']:.1f} s in {r['wall_time_s']:.1f} s wall")

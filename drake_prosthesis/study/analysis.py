@@ -21,8 +21,6 @@ from collections import defaultdict
 
 import numpy as np
 
-from drake_prosthesis.vocabulary import SCHEME_LABELS
-
 # Thesis 5.4.2 (20 able-bodied human subjects; Starke, Weiner et al. 2022). One place for them.
 THESIS_5_4_2 = {
     "subjects": 20,

@@ -28,7 +28,7 @@ import hashlib
 import json
 import math
 import zlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
 
@@ -529,7 +529,7 @@ def _pct(s: dict) -> str:
 def markdown_table(summary: dict) -> str:
     """The success and epsilon tables (ours beside the thesis') as Markdown."""
     th = summary["thesis"]["success"]
-    lines = [f"# Generated grasps on the prosthesis (thesis 5.2)", "",
+    lines = ["# Generated grasps on the prosthesis (thesis 5.2)", "",
              f"Ours: {summary['ours_label']}.", "",
              "| grasp type | ours: success (points) | thesis 5.2 |", "|---|---|---|"]
     for t, s in summary["per_type"].items():

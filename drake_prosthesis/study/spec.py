@@ -17,7 +17,6 @@ JSON-able dicts), the unit of work the executors distribute.
 import dataclasses
 import hashlib
 import itertools
-import json
 import math
 import re
 from dataclasses import dataclass, field

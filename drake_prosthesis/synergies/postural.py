@@ -47,9 +47,7 @@ THESIS_POSTURAL = {
     "size_input_error_reduction_pct": 26.0,   # AE-2 + size vs AE-2 (Fig. 3.9)
     "cluster_distance_pinch_cylindrical": 0.50,
     "cluster_distance_spherical_disk": 0.25,
-    "prosthesis_success_overall_pct": 84.9,
-    "prosthesis_success_power_pct": 94.0,
-}
+}  # the prosthesis success rates of thesis 5.2: study.generated_grasps.THESIS_5_2
 
 
 # ----------------------------------------------------------------------------------------------
