@@ -3,7 +3,7 @@
 The hand is generated from :class:`HandDimensions` so the female and male sizes share one
 source of truth; ``drake_prosthesis/models/prosthesis/kit_hand_{female,male}.sdf`` are this module's output,
 kept in the repository for users who load the model directly (``python -m
-drake_prosthesis.plant.prosthesis_hand models`` rewrites them; a test checks they are current).
+drake_prosthesis.plant.prosthesis_hand`` rewrites them; a test checks they are current).
 
 Sources of the numbers
 ----------------------
