@@ -98,7 +98,7 @@ def test_episode_seeds_do_not_depend_on_study_size():
     assert len({e["seed"] for e in small.values()}) == len(small)
 
 
-@pytest.mark.parametrize("text, message", [
+BROKEN_STUDIES = [
     ("subjectz: {count: 2}", "subjectz: unknown key"),
     ("subjects: {count: two}", "subjects.count: expected an integer"),
     ("subjects: {count: 0}", "subjects.count: must be in [1, 1000]"),
@@ -122,12 +122,28 @@ def test_episode_seeds_do_not_depend_on_study_size():
     ("name: [unclosed", "not valid YAML"),
     ("seed: -1", "seed: must be an integer in [0, 2**32 - 1]"),
     ("subjects: {seed: 5000000000}", "subjects.seed: must be an integer"),
-])
+]
+
+
+@pytest.mark.parametrize("text, message", BROKEN_STUDIES)
 def test_spec_errors_name_the_key(text, message):
     with pytest.raises(UserError) as err:
         load_study_spec(data=text)
     assert message in str(err.value)
     assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("text, message", BROKEN_STUDIES)
+def test_broken_study_file_exits_2_with_one_line_and_writes_nothing(text, message, tmp_path, capsys):
+    path = tmp_path / "broken.yaml"
+    path.write_text(text + "\n")
+    for argv in (["study", "plan", str(path)],
+                 ["study", "run", str(path), "--out", str(tmp_path / "out"), "--quiet", "--workers", "0"]):
+        capsys.readouterr()
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and message in err[0], err
+    assert not (tmp_path / "out").exists()
 
 
 def test_spec_file_errors_name_the_file(tmp_path):
