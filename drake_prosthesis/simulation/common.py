@@ -77,8 +77,9 @@ def advance(sim, until: float, *, progress: bool = False, desc: str = "simulate"
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=round(until, 2), unit="sim s", desc=desc, leave=False,
-                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
+        fmt = ("{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]" if done is None
+               else "{desc}: {n:.1f} sim s (at most {total:.0f}) [{elapsed}]")  # it may end early
+        bar = tqdm(total=round(until, 2), unit="sim s", desc=desc, leave=False, bar_format=fmt)
     t, stopped = 0.0, False
     try:
         while t < until - 1e-9:
