@@ -5,7 +5,7 @@ from drake_prosthesis.datasets import (
     GLOVE_JOINTS_16, HUMAN_JOINTS_22, PRESSURE_PADS_18, HumanHand, OBJECTS, STATIC_TYPES,
     glove_from_human, human_from_glove, pad_contacts, pad_frames, synthesize_grasp,
 )
-from drake_prosthesis.datasets.human_hand import LOWER_22, UPPER_22
+from drake_prosthesis.plant.human_hand import LOWER_22, UPPER_22
 
 
 def test_names_and_sizes():

@@ -7,7 +7,7 @@ from drake_prosthesis.datasets import (
     generate_kinematic_study, generate_prosthesis_demos, human_from_glove, load,
     load_cyberglove_csv, save,
 )
-from drake_prosthesis.datasets.human_hand import LOWER_22, UPPER_22
+from drake_prosthesis.plant.human_hand import LOWER_22, UPPER_22
 
 
 @pytest.fixture(scope="module")

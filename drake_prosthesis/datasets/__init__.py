@@ -13,7 +13,7 @@ from drake_prosthesis.datasets.grasp_synthesis import (
     GRASP_TAXONOMY, HANDOVER_TYPES, STATIC_TYPES, GraspResult, GraspStyle, GraspTemplate,
     pad_contacts, synthesize_grasp,
 )
-from drake_prosthesis.datasets.human_hand import (
+from drake_prosthesis.plant.human_hand import (
     FINGERS, GLOVE_FROM_HUMAN, GLOVE_JOINTS_16, HUMAN_FROM_GLOVE, HUMAN_JOINTS_22,
     JOINT_LIMITS, PRESSURE_PADS_18, HumanHand, glove_from_human, human_from_glove, pad_frames,
 )

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_prosthesis.datasets.human_hand import GLOVE_JOINTS_16
+from drake_prosthesis.plant.human_hand import GLOVE_JOINTS_16
 from drake_prosthesis.datasets.io import DataFormatError
 
 

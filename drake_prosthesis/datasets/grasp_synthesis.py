@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from drake_prosthesis.datasets.human_hand import (
+from drake_prosthesis.plant.human_hand import (
     CHAINS, FINGERS, JIDX, LOWER_22, PALM_HALF_THICKNESS, UPPER_22, HumanHand,
 )
 from drake_prosthesis.datasets.study_objects import ObjectShape

@@ -17,7 +17,7 @@ from drake_prosthesis.datasets.data import ForceTrial, HandoverForceData
 from drake_prosthesis.datasets.grasp_synthesis import (
     HANDOVER_TYPES, pad_contacts, synthesize_grasp,
 )
-from drake_prosthesis.datasets.human_hand import PRESSURE_PADS_18, HumanHand
+from drake_prosthesis.plant.human_hand import PRESSURE_PADS_18, HumanHand
 from drake_prosthesis.datasets.motion import minimum_jerk
 from drake_prosthesis.datasets.study_objects import get_object
 from drake_prosthesis.datasets.static_study import _bar

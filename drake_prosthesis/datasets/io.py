@@ -21,7 +21,7 @@ from drake_prosthesis.datasets.data import (
     ForceTrial, HandoverForceData, KinematicGraspData, KinematicTrial, ProsthesisDemo,
     ProsthesisDemoData, StaticGraspData,
 )
-from drake_prosthesis.datasets.human_hand import (
+from drake_prosthesis.plant.human_hand import (
     GLOVE_JOINTS_16, HUMAN_JOINTS_22, PRESSURE_PADS_18,
 )
 from drake_prosthesis.errors import UserError

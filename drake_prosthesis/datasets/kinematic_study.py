@@ -12,7 +12,7 @@ import numpy as np
 
 from drake_prosthesis.datasets.data import KinematicGraspData, KinematicTrial
 from drake_prosthesis.datasets.grasp_synthesis import GRASP_TAXONOMY, synthesize_grasp
-from drake_prosthesis.datasets.human_hand import HUMAN_JOINTS_22, LOWER_22, UPPER_22, HumanHand
+from drake_prosthesis.plant.human_hand import HUMAN_JOINTS_22, LOWER_22, UPPER_22, HumanHand
 from drake_prosthesis.datasets.motion import finger_trajectory, minimum_jerk, quat_from_rpy
 from drake_prosthesis.datasets.study_objects import get_object
 from drake_prosthesis.datasets.static_study import _bar

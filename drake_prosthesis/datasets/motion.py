@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_prosthesis.datasets.human_hand import JIDX, LOWER_22, UPPER_22
+from drake_prosthesis.plant.human_hand import JIDX, LOWER_22, UPPER_22
 
 
 def minimum_jerk(u: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ import numpy as np
 
 from drake_prosthesis.datasets.data import ProsthesisDemo, ProsthesisDemoData
 from drake_prosthesis.datasets.grasp_synthesis import GRASP_TAXONOMY, synthesize_grasp
-from drake_prosthesis.datasets.human_hand import (
+from drake_prosthesis.plant.human_hand import (
     FINGERS, GLOVE_JOINTS_16, HumanHand, human_from_glove,
 )
 from drake_prosthesis.datasets.motion import finger_trajectory, minimum_jerk

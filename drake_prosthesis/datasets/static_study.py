@@ -12,7 +12,7 @@ import numpy as np
 
 from drake_prosthesis.datasets.data import STATIC_GRASP_TYPES, StaticGraspData
 from drake_prosthesis.datasets.grasp_synthesis import STATIC_TYPES, synthesize_grasp
-from drake_prosthesis.datasets.human_hand import (
+from drake_prosthesis.plant.human_hand import (
     GLOVE_FROM_HUMAN, GLOVE_JOINTS_16, LOWER_22, UPPER_22, HumanHand, glove_from_human,
 )
 from drake_prosthesis.datasets.study_objects import get_object

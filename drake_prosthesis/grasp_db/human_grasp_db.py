@@ -525,7 +525,7 @@ def human_reference_path(digit: str, closure: np.ndarray) -> np.ndarray:
     """Tip path (M, 3), in the palm frame and in digit lengths, of the synthetic human hand
     model closing every joint of ``digit`` ("thumb": TAbd, TCMC, TMCP, TIP; "middle": MMCP,
     MPIP, MDIP) together from 0 to its flexion limit, at the fractions ``closure`` (M,)."""
-    from drake_prosthesis.datasets.human_hand import HUMAN_JOINTS_22, JOINT_LIMITS, HumanHand
+    from drake_prosthesis.plant.human_hand import HUMAN_JOINTS_22, JOINT_LIMITS, HumanHand
 
     joints = {"thumb": ("TAbd", "TCMC", "TMCP", "TIP"), "middle": ("MMCP", "MPIP", "MDIP")}[digit]
     hand = HumanHand(0.185)

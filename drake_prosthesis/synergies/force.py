@@ -33,7 +33,7 @@ CONTACT_THRESHOLD_N = 1.0
 
 def pad_names() -> list[str]:
     """The 18 pad names in Table 4.2 order (``drake_prosthesis.datasets.PRESSURE_PADS_18``)."""
-    from drake_prosthesis.datasets.human_hand import PRESSURE_PADS_18
+    from drake_prosthesis.plant.human_hand import PRESSURE_PADS_18
 
     return list(PRESSURE_PADS_18)
 

@@ -90,7 +90,7 @@ def _handover_frames(trials) -> Callable[[int], tuple | None]:
     Uses the trial's recorded posture and object pose when it carries them; otherwise the grasp
     is re-synthesised from its type and object with the datasets' hand model.
     """
-    from drake_prosthesis.datasets import human_hand as hand_model
+    from drake_prosthesis.plant import human_hand as hand_model
 
     cache: dict[int, tuple] = {}
 

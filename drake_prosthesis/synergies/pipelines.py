@@ -415,7 +415,7 @@ def run_kinematic_pipeline(data: KinematicGraspData, out: str | Path, *, n_syner
 
 
 def _joint_names(data, n: int) -> list[str]:
-    from drake_prosthesis.datasets.human_hand import HUMAN_JOINTS_22
+    from drake_prosthesis.plant.human_hand import HUMAN_JOINTS_22
 
     names = data.metadata.get("joint_names")
     if not names or len(names) != n:

@@ -38,14 +38,14 @@ NOVEL_OBJECTS_5_2 = {
 def _default_rom() -> dict[str, tuple[float, float]]:
     """Open / closed angles (rad) per mapped joint: the human hand model's flexion limits, with
     the open end at the straight finger (0 rad) since the prosthesis does not hyperextend."""
-    from drake_prosthesis.datasets.human_hand import JOINT_LIMITS
+    from drake_prosthesis.plant.human_hand import JOINT_LIMITS
 
     return {j: (max(0.0, JOINT_LIMITS[j][0]), JOINT_LIMITS[j][1])
             for j in THUMB_MOTOR_JOINTS + FINGER_MOTOR_JOINTS}
 
 
 def _default_joint_names() -> list[str]:
-    from drake_prosthesis.datasets import human_hand as hand_model
+    from drake_prosthesis.plant import human_hand as hand_model
 
     return list(hand_model.GLOVE_JOINTS_16)
 
