@@ -17,8 +17,15 @@ _GENERATED_GRASPS = (
     "protocol and write success_table.json/.md, success.png, epsilon.png and grasps.jsonl.")
 
 
+_HUMAN_GRASPS = (
+    "Generate grasps from the postural synergies for the evaluation objects, execute them on the "
+    "simulated 22-joint human hand as soft synergies (reference past the object, joint stiffness "
+    "sets the force) and write the robust epsilon per grasp type (human_epsilon.json/.md/.png, "
+    "grasps.jsonl; cf. thesis Fig. 3.11). Synthetic training data: not the thesis' human results.")
+
+
 def register(subparsers) -> argparse.ArgumentParser:
-    """Add the ``evaluate`` command group (``generated-grasps``)."""
+    """Add the ``evaluate`` command group (``generated-grasps``, ``human-grasps``)."""
     ev = subparsers.add_parser("evaluate", help="evaluate grasps on the simulated prosthesis",
                                description="Evaluations on the simulated prosthesis (thesis ch. 5).")
     sub = ev.add_subparsers(dest="evaluate_command", metavar="EVALUATION")
@@ -50,7 +57,41 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="results folder; a rerun with the same options resumes there")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_generated_grasps)
+
+    h = sub.add_parser(
+        "human-grasps", help="execute synergy-generated grasps on the simulated human hand as soft "
+        "synergies; robust epsilon (thesis 3.1.4, Fig. 3.11)", description=_HUMAN_GRASPS)
+    h.add_argument("--model", default=None, metavar="DIR",
+                   help="postural synergy model directory (default: the shipped model)")
+    h.add_argument("--objects", nargs="+", default=None, metavar="NAME",
+                   help="only these objects (model or demonstration names); default: all 13 per type")
+    h.add_argument("--types", nargs="+", default=None, metavar="TYPE",
+                   help="grasp types (default: cylindrical spherical disk pinch)")
+    h.add_argument("--per-object", type=int, default=1, help="grasps generated per type and object")
+    h.add_argument("--perturbations", type=int, default=50, metavar="N",
+                   help="perturbed hand poses of the robust epsilon (default 50, as the thesis; 0: nominal only)")
+    h.add_argument("--seed", type=int, default=0)
+    h.add_argument("--out", default="out/human_grasps", metavar="DIR",
+                   help="results folder; a rerun with the same options resumes there")
+    h.add_argument("--quiet", action="store_true", help="no progress bar")
+    h.set_defaults(func=_human_grasps)
     return ev
+
+
+def _human_grasps(args) -> int:
+    from drake_prosthesis.study.human_grasps import HumanGraspConfig, run_human_evaluation
+
+    cfg = HumanGraspConfig(per_object=args.per_object, seed=args.seed, n_perturbations=args.perturbations)
+    s = run_human_evaluation(args.out, model_dir=args.model, config=cfg, objects=args.objects,
+                             grasp_types=args.types, progress=not args.quiet)
+    print("ours (simulated human hand, postural synergy model trained on synthetic data):")
+    for t, v in s["per_type"].items():
+        m = "-" if v["robust_epsilon_mean"] is None else f"{v['robust_epsilon_mean']:.3f}"
+        lo, hi = v["thesis_range"]
+        print(f"  {t:12s} robust epsilon {m}  force closure {v['force_closure_pct']:.0f} %  "
+              f"not placeable {v['errors']}/{v['n']}   thesis Fig. 3.11b {lo:g}-{hi:g}")
+    print(f"wrote {args.out}/human_epsilon.json, human_epsilon.md, human_epsilon.png, grasps.jsonl")
+    return 0
 
 
 def _generated_grasps(args) -> int:

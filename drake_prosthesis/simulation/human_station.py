@@ -155,6 +155,9 @@ class SoftSynergyGrasp:
     """Coulomb friction of the epsilon computation (Drake's combination of skin and object)."""
     max_joint_speed: float
     """Largest joint speed at the end, rad/s (near 0: the hand has come to rest)."""
+    initial_penetration_m: float = 0.0
+    """Deepest overlap of the open hand and the object before closing, m (> a few mm: the
+    placement puts the hand inside the object, and the contact forces are not a grasp's)."""
 
 
 def contact_friction() -> float:
@@ -183,8 +186,24 @@ def soft_synergy_grasp(object_name: str, X_OH: RigidTransform, posture, hand_len
     pc = st.plant.GetMyMutableContextFromRoot(ctx)
     for name, q in zip(HUMAN_JOINTS_22, OPEN_POSTURE):
         st.joint(name).set_angle(pc, q)
+    depth = _initial_penetration(st, pc)
     sim.AdvanceTo(close_s + settle_s)
-    return _grasp_outcome(st, sim.get_context(), q_ref)
+    out = _grasp_outcome(st, sim.get_context(), q_ref)
+    out.initial_penetration_m = depth
+    return out
+
+
+def _initial_penetration(st: HumanHandStation, plant_context) -> float:
+    """Deepest hand-object overlap, m, of the plant context's configuration."""
+    query = st.plant.get_geometry_query_input_port().Eval(plant_context)
+    inspector = query.inspector()
+    obj = set(st.plant.GetCollisionGeometriesForBody(st.object_body))
+    depth = 0.0
+    for pen in query.ComputePointPairPenetration():
+        if (pen.id_A in obj) != (pen.id_B in obj):
+            depth = max(depth, float(pen.depth))
+    del inspector
+    return depth
 
 
 def _grasp_outcome(st: HumanHandStation, context, q_ref: np.ndarray) -> SoftSynergyGrasp:
