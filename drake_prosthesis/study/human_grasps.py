@@ -205,9 +205,12 @@ def _plot_human(summary: dict, out: Path) -> list[Path]:
     names = list(objs)
     vals = [np.nan if objs[n] is None else objs[n] for n in names]
     a.bar(range(len(names)), vals, color=["tab:orange" if "novel" in n else "tab:blue" for n in names])
+    for k, v in enumerate(vals):
+        if np.isnan(v):  # no score: the placement did not fit the simulated model
+            a.text(k, 0.0, "x", ha="center", va="bottom", color="tab:red", fontsize=9)
     a.set_xticks(range(len(names)), names, rotation=60, ha="right", fontsize=7)
     a.set_ylabel("robust epsilon")
-    a.set_title("cylinder grasps: known (blue) and novel (orange) objects (cf. Fig. 3.11a)", fontsize=9)
+    a.set_title("cylinder grasps: known (blue), novel (orange), not placeable (x) (cf. Fig. 3.11a)", fontsize=9)
     pt = summary["per_type"]
     x = np.arange(len(pt))
     means = [np.nan if pt[t]["robust_epsilon_mean"] is None else pt[t]["robust_epsilon_mean"] for t in pt]
@@ -222,7 +225,7 @@ def _plot_human(summary: dict, out: Path) -> list[Path]:
     b.set_xticks(x, list(pt))
     b.set_ylabel("mean robust epsilon")
     b.set_title("per grasp type (cf. Fig. 3.11b)", fontsize=9)
-    b.legend(fontsize=7)
+    b.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12))
     fig.suptitle("Synergy-generated grasps on the simulated human hand (synthetic data)", fontsize=10)
     fig.tight_layout()
     p = Path(out) / "human_epsilon.png"
