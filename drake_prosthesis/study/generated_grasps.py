@@ -667,6 +667,45 @@ def _read_done(path: Path) -> dict[str, dict]:
     return done
 
 
+def check_run_config(out: Path, setup: dict) -> None:
+    """Write ``out/run_config.json``, or refuse (UserError) a folder holding another evaluation."""
+    path = out / "run_config.json"
+    if not path.is_file():
+        path.write_text(json.dumps(setup, indent=1) + "\n")
+        return
+    old = json.loads(path.read_text())
+    if old != json.loads(json.dumps(setup)):
+        diff = [k for k in setup.get("config", {}) if old.get("config", {}).get(k) != setup["config"][k]]
+        what = ", ".join(diff) if diff else "the postural model or the method"
+        raise UserError(f"{out} holds results of a different evaluation ({what} differ); "
+                        "use another --out or delete that folder")
+
+
+def run_resumable(plan: list[dict], results_path: Path, execute, progress: bool, desc: str) -> dict[str, dict]:
+    """Run ``execute(grasp) -> row`` for every grasp of ``plan`` not yet in ``results_path``
+    (one JSON line each, appended as it finishes); returns key -> row of all finished grasps."""
+    done = _read_done(results_path)
+    todo = [g for g in plan if g["key"] not in done]
+    bar = None
+    if progress and todo:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(plan), initial=len(plan) - len(todo), unit="grasp", desc=desc)
+    with results_path.open("a") as f:
+        for g in todo:
+            if bar is not None:
+                bar.set_postfix_str(g["key"])
+            row = execute(g)
+            f.write(json.dumps(row, default=float) + "\n")
+            f.flush()
+            done[g["key"]] = row
+            if bar is not None:
+                bar.update(1)
+    if bar is not None:
+        bar.close()
+    return done
+
+
 def run_evaluation(out_dir: str | Path, model_dir: str | Path | None = None,
                    config: GeneratedGraspConfig | None = None,
                    objects: Sequence[str] | None = None, grasp_types: Sequence[str] | None = None,
@@ -690,39 +729,9 @@ def run_evaluation(out_dir: str | Path, model_dir: str | Path | None = None,
     ident = _model_identity(model, Path(model_dir) if model_dir else None)
     trained_on = (getattr(model, "metadata_", {}) or {}).get("trained_on", "synthetic data")
     plan = plan_grasps(model, evaluation_objects(grasp_types, objects), config)
-    setup = {"config": config.fingerprint(), "model": ident}
-    setup_path = out / "run_config.json"
-    if setup_path.is_file():
-        old = json.loads(setup_path.read_text())
-        if old.get("config") != setup["config"] or old.get("model") != setup["model"]:
-            diff = [k for k in setup["config"] if old.get("config", {}).get(k) != setup["config"][k]]
-            what = ", ".join(diff) if diff else "the postural model"
-            raise UserError(f"{out} holds results of a different evaluation ({what} differ); "
-                            "use another --out or delete that folder")
-    else:
-        setup_path.write_text(json.dumps(setup, indent=1) + "\n")
-
+    check_run_config(out, {"config": config.fingerprint(), "model": ident})
     results_path = out / "grasps.jsonl"
-    done = _read_done(results_path)
-    todo = [g for g in plan if g["key"] not in done]
-    bar = None
-    if progress and todo:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(plan), initial=len(plan) - len(todo), unit="grasp",
-                   desc="generated grasps")
-    with results_path.open("a") as f:
-        for g in todo:
-            if bar is not None:
-                bar.set_postfix_str(g["key"])
-            row = execute_grasp(g, config)
-            f.write(json.dumps(row, default=float) + "\n")
-            f.flush()
-            done[g["key"]] = row
-            if bar is not None:
-                bar.update(1)
-    if bar is not None:
-        bar.close()
+    done = run_resumable(plan, results_path, lambda g: execute_grasp(g, config), progress, "generated grasps")
     rows = [done[g["key"]] for g in plan]
     label = (f"simulated KIT-like prosthesis, postural synergy model trained on {trained_on}"
              + ("" if config.closure_margin == 0 else

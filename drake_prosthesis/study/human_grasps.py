@@ -262,7 +262,8 @@ def run_human_evaluation(out_dir: str | Path, model_dir: str | Path | None = Non
     Writes ``grasps.jsonl`` (a rerun with the same configuration skips the finished grasps),
     ``human_epsilon.json`` / ``.md`` and ``human_epsilon.png`` (cf. Fig. 3.11). Returns the summary.
     """
-    from drake_prosthesis.study.generated_grasps import _model_identity, _read_done, evaluation_objects
+    from drake_prosthesis.study.generated_grasps import (_model_identity, check_run_config, evaluation_objects,
+                                                         run_resumable)
     from drake_prosthesis.synergies.postural import MMM_HAND_LENGTH_M, SynergyAutoencoder, load_default_model
 
     config = (config or HumanGraspConfig()).validate()
@@ -271,33 +272,11 @@ def run_human_evaluation(out_dir: str | Path, model_dir: str | Path | None = Non
     model = SynergyAutoencoder.load(model_dir) if model_dir else load_default_model()
     ident = _model_identity(model, Path(model_dir) if model_dir else None)
     plan = plan_human_grasps(model, evaluation_objects(grasp_types, objects), config, MMM_HAND_LENGTH_M)
-    setup = {"config": dataclasses.asdict(config), "model": ident, "overshoot_rad": OVERSHOOT_RAD}
-    setup_path = out / "run_config.json"
-    if setup_path.is_file():
-        if json.loads(setup_path.read_text()) != setup:
-            raise UserError(f"{out} holds results of a different evaluation; use another --out or delete that folder")
-    else:
-        setup_path.write_text(json.dumps(setup, indent=1) + "\n")
-    results = out / "grasps.jsonl"
-    done = _read_done(results)
-    todo = [g for g in plan if g["key"] not in done]
-    bar = None
-    if progress and todo:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(plan), initial=len(plan) - len(todo), unit="grasp", desc="human-hand grasps")
-    with results.open("a") as f:
-        for g in todo:
-            row = execute_human_grasp(g, config)
-            f.write(json.dumps(row, default=float) + "\n")
-            f.flush()
-            done[g["key"]] = row
-            if bar is not None:
-                bar.update(1)
-    if bar is not None:
-        bar.close()
+    check_run_config(out, {"config": dataclasses.asdict(config), "model": ident, "overshoot_rad": OVERSHOOT_RAD})
+    done = run_resumable(plan, out / "grasps.jsonl", lambda g: execute_human_grasp(g, config), progress,
+                         "human-hand grasps")
     summary = summarize_human([done[g["key"]] for g in plan])
-    summary["config"], summary["model"] = setup["config"], ident
+    summary["config"], summary["model"] = dataclasses.asdict(config), ident
     tmp = out / "human_epsilon.json.tmp"
     tmp.write_text(json.dumps(summary, indent=1, default=float) + "\n")
     tmp.replace(out / "human_epsilon.json")
