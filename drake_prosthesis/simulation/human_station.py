@@ -170,21 +170,25 @@ def contact_friction() -> float:
 
 def soft_synergy_grasp(object_name: str, X_OH: RigidTransform, posture, hand_length_m: float = 0.18,
                        close_s: float = 0.6, settle_s: float = 0.4, time_step: float = 0.001,
-                       stiffness: float = JOINT_STIFFNESS_NM_RAD, meshcat=None) -> SoftSynergyGrasp:
-    """Close the human hand from the open posture towards ``posture`` (22,) rad around a fixed object.
+                       stiffness: float = JOINT_STIFFNESS_NM_RAD, meshcat=None,
+                       start_posture=None) -> SoftSynergyGrasp:
+    """Close the human hand from ``start_posture`` (default: the open hand) towards ``posture``
+    (22,) rad around a fixed object.
 
-    The reference moves linearly from the open hand to ``posture`` in ``close_s`` and is held for
+    The reference moves linearly from the start to ``posture`` in ``close_s`` and is held for
     ``settle_s``; the fingers stop at contact (soft synergy: ``posture`` should lie past the
     object). Returns the final posture, the contacts with the object and their epsilon.
     """
     q_ref = np.clip(_check_posture(posture, "posture"), LOWER_22, UPPER_22)
+    q0 = OPEN_POSTURE if start_posture is None else np.clip(_check_posture(start_posture, "start_posture"),
+                                                            LOWER_22, UPPER_22)
     traj = PiecewisePolynomial.FirstOrderHold([0.0, close_s, close_s + settle_s + 1.0],
-                                              np.column_stack([OPEN_POSTURE, q_ref, q_ref]))
+                                              np.column_stack([q0, q_ref, q_ref]))
     st = build_human_hand_station(object_name, X_OH, hand_length_m, traj, time_step, stiffness, meshcat)
     sim = Simulator(st.diagram)
     ctx = sim.get_mutable_context()
     pc = st.plant.GetMyMutableContextFromRoot(ctx)
-    for name, q in zip(HUMAN_JOINTS_22, OPEN_POSTURE):
+    for name, q in zip(HUMAN_JOINTS_22, q0):
         st.joint(name).set_angle(pc, q)
     depth = _initial_penetration(st, pc)
     sim.AdvanceTo(close_s + settle_s)

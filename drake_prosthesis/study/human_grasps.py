@@ -5,8 +5,9 @@ thesis' novel ones, :func:`~drake_prosthesis.study.generated_grasps.evaluation_o
 postural decoder generates a grasp: a synergy sample within one standard deviation of the type's
 cluster mean plus the object's normalised diameter (thesis 3.1.3). The 16 glove angles become
 the 22 joints of the human hand (``plant.human_hand.human_from_glove``). The hand is placed as
-the grasp type places an object (``datasets.grasp_synthesis.place_object``: against the palm for
-power grasps, between the pads for pinches) and the posture is applied as a soft synergy
+the grasp type places the object's primitive (``datasets.grasp_synthesis.place_object``: against
+the palm for power grasps, between the pads for pinches; a lying object's primitive turned onto
+the simulated model's long axis), opened to the grasp type's preshape, and the posture is applied as a soft synergy
 (Bicchi et al. 2011): the reference lies ``OVERSHOOT_RAD`` past the generated posture in every
 flexion joint, the fingers stop at the object, the joint stiffness sets the force
 (``simulation.human_station``). Robust epsilon: the mean over ``n_perturbations`` hand poses
@@ -77,8 +78,44 @@ def _rng(seed: int, key: str) -> np.random.Generator:
     return np.random.default_rng([int(seed), zlib.crc32(key.encode())])
 
 
-def _hand_pose(grasp_type: str, demo_name: str, hand_length_m: float):
-    """X_OH (hand in the object frame) of the grasp type's placement of the object primitive."""
+def _primitive_in_model(model: str):
+    """Rotation of the object primitive's frame in the simulated model's frame.
+
+    A primitive cylinder runs along its z. Objects that lie on the table (``plant.objects`` shape
+    classes ``thin`` and ``handle``) run along their first part's axis (a cylinder's or capsule's
+    z, a box's longest edge), which is x or y for most of them; other models stand along z.
+    """
+    from pydrake.math import RollPitchYaw, RotationMatrix
+
+    from drake_prosthesis.plant.objects import get_object
+
+    spec = get_object(model)
+    if spec.shape not in ("thin", "handle"):
+        return RotationMatrix()
+    part = spec.parts[0]
+    R_part = RollPitchYaw(*part.rpy).ToRotationMatrix()
+    axis = R_part.col(2) if part.kind in ("cylinder", "capsule") else R_part.col(int(np.argmax(part.size)))
+    axis = np.asarray(axis) / np.linalg.norm(axis)
+    if axis[2] > 1 - 1e-12:
+        return RotationMatrix()
+    if axis[2] < -1 + 1e-12:
+        return RotationMatrix.MakeXRotation(np.pi)
+    return _rotation_z_to(axis)
+
+
+def _rotation_z_to(axis: np.ndarray):
+    """The smallest rotation taking +z to the unit vector ``axis`` (Rodrigues)."""
+    from pydrake.math import RotationMatrix
+
+    z = np.array([0.0, 0.0, 1.0])
+    v, c = np.cross(z, axis), float(z @ axis)
+    k = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return RotationMatrix(np.eye(3) + k + k @ k / (1.0 + c))
+
+
+def _hand_pose(grasp_type: str, demo_name: str, model: str, hand_length_m: float):
+    """X_OH (hand in the simulated model's frame) of the grasp type's placement of the object
+    primitive, and the grasp type's preshape (22,) rad the closing starts from."""
     from pydrake.math import RigidTransform, RotationMatrix
 
     from drake_prosthesis.datasets.grasp_synthesis import STATIC_TYPES, GraspStyle, _preshape, place_object
@@ -89,8 +126,10 @@ def _hand_pose(grasp_type: str, demo_name: str, hand_length_m: float):
         raise UserError(f"object {demo_name!r} has no primitive in datasets.study_objects for the hand placement")
     t = STATIC_TYPES[_TEMPLATE_OF[grasp_type]]
     st = GraspStyle()
-    R, p = place_object(t, PRIMITIVES[demo_name], HumanHand(hand_length_m), st, _preshape(t, st))
-    return RigidTransform(RotationMatrix(R), p).inverse()
+    q_pre = _preshape(t, st)
+    R, p = place_object(t, PRIMITIVES[demo_name], HumanHand(hand_length_m), st, q_pre)
+    X_PH = RigidTransform(RotationMatrix(R), p).inverse()  # hand in the primitive's frame
+    return RigidTransform(_primitive_in_model(model), np.zeros(3)) @ X_PH, q_pre
 
 
 def soft_reference(q22: np.ndarray) -> np.ndarray:
@@ -129,7 +168,9 @@ def execute_human_grasp(grasp: dict, config: HumanGraspConfig) -> dict:
     try:
         X_OH = RigidTransform(np.asarray(grasp["X_OH"]))
         q_ref = soft_reference(np.asarray(grasp["posture22_rad"]))
-        g = soft_synergy_grasp(grasp["model"], X_OH, q_ref, grasp["hand_length_m"], time_step=config.time_step)
+        q0 = np.asarray(grasp["preshape22_rad"])
+        g = soft_synergy_grasp(grasp["model"], X_OH, q_ref, grasp["hand_length_m"], time_step=config.time_step,
+                               start_posture=q0)
         if g.initial_penetration_m > PLACEMENT_OVERLAP_M:
             row.update(error=f"the hand placement overlaps the object by {g.initial_penetration_m * 1e3:.1f} mm "
                              "(the grasp type's primitive does not fit the simulated model)",
@@ -137,7 +178,7 @@ def execute_human_grasp(grasp: dict, config: HumanGraspConfig) -> dict:
             return row
         rng = _rng(config.seed + 1, grasp["key"])
         samples = [soft_synergy_grasp(grasp["model"], _perturbed(X_OH, rng, config), q_ref, grasp["hand_length_m"],
-                                      time_step=config.time_step).epsilon
+                                      time_step=config.time_step, start_posture=q0).epsilon
                    for _ in range(int(config.n_perturbations))]
     except (UserError, ValueError, RuntimeError) as err:
         row.update(error=f"{type(err).__name__}: {err}", epsilon=None, robust_epsilon=None)
@@ -160,7 +201,7 @@ def plan_human_grasps(model, objects, config: HumanGraspConfig, hand_length_m: f
         if ob.grasp_type not in getattr(model, "classes_", []):
             raise UserError(f"the postural model has no grasp type {ob.grasp_type!r}")
         d = float(get_object(ob.model).grasp_diameter)
-        X_OH = _hand_pose(ob.grasp_type, ob.name, hand_length_m)
+        X_OH, q_pre = _hand_pose(ob.grasp_type, ob.name, ob.model, hand_length_m)
         for i in range(int(config.per_object)):
             key = f"{ob.grasp_type}/{ob.model}/{ob.objects_set}/{i}"
             q16 = model.generate(ob.grasp_type, d, rng=_rng(config.seed, key), hand_length_m=hand_length_m)[0]
@@ -168,6 +209,7 @@ def plan_human_grasps(model, objects, config: HumanGraspConfig, hand_length_m: f
                          "objects_set": ob.objects_set, "diameter_m": d, "hand_length_m": hand_length_m,
                          "posture_rad": [float(v) for v in q16],
                          "posture22_rad": [float(v) for v in human_from_glove(q16)],
+                         "preshape22_rad": [float(v) for v in q_pre],
                          "X_OH": X_OH.GetAsMatrix4().tolist()})
     return plan
 
