@@ -688,7 +688,7 @@ def ferrari_canny_l1_qhull(
     return 0.0 if w is None else _qhull_epsilon(w)
 
 
-def _random_rotations(rng: np.random.Generator, n: int, max_angle: float) -> np.ndarray:
+def random_rotations(rng: np.random.Generator, n: int, max_angle: float) -> np.ndarray:
     """Rotation matrices with uniform random axis and angle uniform in [0, max_angle]."""
     axis = rng.normal(size=(n, 3))
     axis /= np.linalg.norm(axis, axis=1, keepdims=True)
@@ -784,7 +784,7 @@ def robust_epsilon(
     if pivot is None:
         pivot = points.mean(axis=0) if len(points) else np.zeros(3)
     nominal = ferrari_canny_l1(points, normals, mu, num_edges, torque_scale)
-    rotations = _random_rotations(rng, int(n_samples), max_rotation)
+    rotations = random_rotations(rng, int(n_samples), max_rotation)
     translations = rng.uniform(-max_translation, max_translation, size=(int(n_samples), 3))
     samples = np.empty(int(n_samples))
     for i in range(int(n_samples)):

@@ -195,6 +195,12 @@ def support_distance(spec: ObjectSpec, direction) -> float:
     return best
 
 
+def combined_friction_with_object(mu: float) -> float:
+    """Drake's combined friction 2 mu1 mu2 / (mu1 + mu2) of a surface of friction ``mu`` and
+    the objects' static friction ``OBJECT_STATIC_FRICTION``."""
+    return 2 * mu * OBJECT_STATIC_FRICTION / (mu + OBJECT_STATIC_FRICTION)
+
+
 def get_object(name: str) -> ObjectSpec:
     """The object called ``name``; a ValueError lists the known names otherwise."""
     try:

@@ -35,7 +35,7 @@ from drake_prosthesis.errors import UserError
 from drake_prosthesis.metrics.epsilon import ferrari_canny_l1
 from drake_prosthesis.plant.human_hand import (FINGERS, HUMAN_JOINTS_22, LOWER_22, UPPER_22,
                                                make_human_hand_sdf)
-from drake_prosthesis.plant.objects import OBJECT_STATIC_FRICTION, get_object
+from drake_prosthesis.plant.objects import combined_friction_with_object, get_object
 from drake_prosthesis.resources import models_dir
 
 JOINT_STIFFNESS_NM_RAD = 0.5
@@ -164,8 +164,7 @@ def contact_friction() -> float:
     """Drake's combined static friction 2 mu1 mu2 / (mu1 + mu2) of skin and object."""
     from drake_prosthesis.plant.human_hand import SKIN_FRICTION
 
-    a, c = SKIN_FRICTION[0], OBJECT_STATIC_FRICTION
-    return 2 * a * c / (a + c)
+    return combined_friction_with_object(SKIN_FRICTION[0])
 
 
 def soft_synergy_grasp(object_name: str, X_OH: RigidTransform, posture, hand_length_m: float = 0.18,
@@ -200,13 +199,11 @@ def soft_synergy_grasp(object_name: str, X_OH: RigidTransform, posture, hand_len
 def _initial_penetration(st: HumanHandStation, plant_context) -> float:
     """Deepest hand-object overlap, m, of the plant context's configuration."""
     query = st.plant.get_geometry_query_input_port().Eval(plant_context)
-    inspector = query.inspector()
     obj = set(st.plant.GetCollisionGeometriesForBody(st.object_body))
     depth = 0.0
     for pen in query.ComputePointPairPenetration():
         if (pen.id_A in obj) != (pen.id_B in obj):
             depth = max(depth, float(pen.depth))
-    del inspector
     return depth
 
 
@@ -227,10 +224,7 @@ def _grasp_outcome(st: HumanHandStation, context, q_ref: np.ndarray) -> SoftSyne
         if other.model_instance() != st.hand:
             continue
         n_W = info.point_pair().nhat_BA_W  # from B into A
-        if a == st.object_body.index():  # normal into the object (A)
-            n_into = n_W
-        else:
-            n_into = -n_W
+        n_into = n_W if a == st.object_body.index() else -n_W  # into the object
         p_O = X_OW @ info.contact_point() - com_O
         f = float(np.dot(info.contact_force(), n_W))
         pts.append(p_O)

@@ -16,7 +16,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from drake_prosthesis.metrics.assessment import assess_grasp
 from drake_prosthesis.plant.forearm import ForearmPlan, scripted_forearm
-from drake_prosthesis.plant.objects import OBJECT_STATIC_FRICTION, get_object
+from drake_prosthesis.plant.objects import combined_friction_with_object, get_object
 from drake_prosthesis.plant.prosthesis_hand import ContactMaterial
 from drake_prosthesis.simulation.common import RunResult, advance, relative_poses, set_station_state
 from drake_prosthesis.simulation.scenario import Scenario, scenario_to_dict
@@ -28,8 +28,7 @@ from drake_prosthesis.systems.transmission import MOTOR_NAMES
 
 def combined_friction() -> float:
     """Drake's combination 2 mu1 mu2 / (mu1 + mu2) of pad and object static friction."""
-    a, b = ContactMaterial().static_friction, OBJECT_STATIC_FRICTION
-    return 2 * a * b / (a + b)
+    return combined_friction_with_object(ContactMaterial().static_friction)
 
 
 @dataclass

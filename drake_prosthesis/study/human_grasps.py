@@ -147,9 +147,9 @@ def soft_reference(q22: np.ndarray) -> np.ndarray:
 def _perturbed(X_OH, rng, config: HumanGraspConfig):
     from pydrake.math import RigidTransform, RotationMatrix
 
-    from drake_prosthesis.metrics.epsilon import _random_rotations
+    from drake_prosthesis.metrics.epsilon import random_rotations
 
-    R = _random_rotations(rng, 1, math.radians(config.max_rotation_deg))[0]
+    R = random_rotations(rng, 1, math.radians(config.max_rotation_deg))[0]
     t = rng.uniform(-config.max_translation_m, config.max_translation_m, 3)
     # about the hand's own frame: rotate and move the hand, the object stays
     return X_OH @ RigidTransform(RotationMatrix(R), t)
