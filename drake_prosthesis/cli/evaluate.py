@@ -46,10 +46,16 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--contact-mode", choices=["fast", "fidelity"], default="fast")
     p.add_argument("--time-step", type=float, default=None, metavar="S",
                    help="plant step, s (default: the contact mode's, 0.002 for fast)")
-    p.add_argument("--closure-margin", type=float, default=0.0,
-                   help="added to both relative motor targets (soft-synergy reference past "
-                        "the object; docs/generated_grasps.md reports 0.15); default 0: the "
-                        "thesis' mapping as it is")
+    p.add_argument("--placement", choices=["human", "shape"], default="human",
+                   help="human (default): execute the grasp on the simulated human hand first and "
+                        "place the prosthesis where its palm is; shape: the per-shape placement rules")
+    p.add_argument("--mapping", choices=["fingertip", "joint_average"], default="fingertip",
+                   help="motor targets: fingertip (default; the prosthesis fingertips nearest the "
+                        "human hand's, needs --placement human) or joint_average (thesis 5.2)")
+    p.add_argument("--closure-margin", type=float, default=None, metavar="M",
+                   help="added to both relative motor targets instead of the soft-synergy rule "
+                        "(default: the human hand's soft-synergy overshoot over each motor's joint "
+                        "span, 0.20 thumb / 0.22 fingers; 0: the mapping as it is)")
     p.add_argument("--hold-duration", type=float, default=3.0,
                    help="both holds of the protocol, s (default 3, the thesis protocol)")
     p.add_argument("--seed", type=int, default=0)
@@ -101,6 +107,7 @@ def _generated_grasps(args) -> int:
         raise UserError(f"--per-object must be >= 1, got {args.per_object}")
     cfg = GeneratedGraspConfig(per_object=args.per_object, seed=args.seed,
                                contact_mode=args.contact_mode, time_step=args.time_step,
+                               placement=args.placement, mapping=args.mapping,
                                closure_margin=args.closure_margin,
                                hold_duration=args.hold_duration)
     s = run_evaluation(args.out, model_dir=args.model, config=cfg, objects=args.objects,

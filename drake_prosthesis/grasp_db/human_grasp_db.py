@@ -450,6 +450,8 @@ class ProsthesisClosingPaths:
     """Middle finger MCP to tip, m."""
     hand_length: float
     """Wrist crease to middle fingertip, m."""
+    index_tip: np.ndarray | None = None
+    """The index fingertip's path (M, 3), m (the finger of a pinch)."""
 
 
 def prosthesis_closing_paths(hand_size: str = "female", n: int = 201) -> ProsthesisClosingPaths:
@@ -478,11 +480,15 @@ def prosthesis_closing_paths(hand_size: str = "female", n: int = 201) -> Prosthe
     ld_mid = dims.phalanx_lengths("middle")[1]
     ld_thumb = dims.phalanx_lengths("thumb")[1]
     mid_tip = np.zeros((n, 3))
+    index_tip = np.zeros((n, 3))
     thumb_tip = np.zeros((n, 3))
     fr, tr = ranges["fingers"], ranges["thumb"]
     mid_prox, mid_dist, thumb_prox, thumb_dist = (plant.GetJointByName(j) for j in (
         "middle_proximal", "middle_distal", "thumb_proximal", "thumb_distal"))
     mid_frame = plant.GetBodyByName("middle_distal_link").body_frame()
+    idx_prox, idx_dist = plant.GetJointByName("index_proximal"), plant.GetJointByName("index_distal")
+    idx_frame = plant.GetBodyByName("index_distal_link").body_frame()
+    ld_idx = dims.phalanx_lengths("index")[1]
     thumb_frame = plant.GetBodyByName("thumb_distal_link").body_frame()
     for k, c in enumerate(closure):
         qf = fr.open + c * fr.span
@@ -492,9 +498,12 @@ def prosthesis_closing_paths(hand_size: str = "female", n: int = 201) -> Prosthe
         thumb_prox.set_angle(ctx, qt)
         thumb_dist.set_angle(ctx, qt * dims.thumb_coupling_ratio)
         mid_tip[k] = plant.CalcPointsPositions(ctx, mid_frame, [ld_mid, 0, 0], palm).ravel()
+        idx_prox.set_angle(ctx, qf)
+        idx_dist.set_angle(ctx, qf * dims.finger_coupling_ratio)
+        index_tip[k] = plant.CalcPointsPositions(ctx, idx_frame, [ld_idx, 0, 0], palm).ravel()
         thumb_tip[k] = plant.CalcPointsPositions(ctx, thumb_frame, [ld_thumb, 0, 0], palm).ravel()
     return ProsthesisClosingPaths(closure, mid_tip, thumb_tip, float(sum(dims.phalanx_lengths("middle"))),
-                                  dims.hand_length)
+                                  dims.hand_length, index_tip)
 
 
 @dataclass(frozen=True)

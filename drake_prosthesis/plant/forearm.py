@@ -122,6 +122,23 @@ def palm_grasp_pose(approach: str, obj_center, obj_yaw: float, spec, dims, clear
     return RigidTransform(R, p_palm)
 
 
+def object_pose(placement, spec) -> RigidTransform:
+    """World pose of an object's frame (its centre) standing on the table at ``placement``."""
+    return RigidTransform(RollPitchYaw(0, 0, math.radians(placement.yaw_deg)),
+                          [placement.x, placement.y, spec.height / 2])
+
+
+def pose_from_list(v) -> RigidTransform:
+    """[x, y, z] m, [roll, pitch, yaw] deg -> RigidTransform."""
+    return RigidTransform(RollPitchYaw(*np.radians(np.asarray(v[3:6], dtype=float))), np.asarray(v[:3], dtype=float))
+
+
+def pose_to_list(X: RigidTransform) -> list[float]:
+    """RigidTransform -> [x, y, z] m, [roll, pitch, yaw] deg (the inverse of :func:`pose_from_list`)."""
+    rpy = RollPitchYaw(X.rotation())
+    return [float(v) for v in X.translation()] + [float(math.degrees(a)) for a in rpy.vector()]
+
+
 def mount_positions(X_WS: RigidTransform) -> np.ndarray:
     """Mount joint positions (x, y, z, yaw, pitch, roll) putting the shaft at ``X_WS``."""
     rpy = RollPitchYaw(X_WS.rotation())
@@ -132,8 +149,11 @@ def scripted_forearm(script, placement, spec, dims, dt: float = 0.01) -> Forearm
     """Reach - wait - lift - hold - rotate - hold, minimum-jerk segments, sampled every ``dt``."""
     yaw = math.radians(placement.yaw_deg)
     center = np.array([placement.x, placement.y, spec.height / 2])
-    X_WP = palm_grasp_pose(script.approach, center, yaw, spec, dims, script.clearance, script.grasp_height,
-                           script.top_clearance, math.radians(script.hand_yaw_deg))
+    if script.palm_pose is not None:
+        X_WP = object_pose(placement, spec) @ pose_from_list(script.palm_pose)
+    else:
+        X_WP = palm_grasp_pose(script.approach, center, yaw, spec, dims, script.clearance, script.grasp_height,
+                               script.top_clearance, math.radians(script.hand_yaw_deg))
     q_grasp = mount_positions(X_WP)  # wrist at 0: the shaft frame equals the palm frame
     normal = X_WP.rotation().col(2)
     q_start = q_grasp.copy()

@@ -81,7 +81,8 @@ def _check_posture(q, what: str) -> np.ndarray:
 
 def build_human_hand_station(object_name: str, X_OH: RigidTransform, hand_length_m: float = 0.18,
                              reference: PiecewisePolynomial | None = None, time_step: float = 0.001,
-                             stiffness: float = JOINT_STIFFNESS_NM_RAD, meshcat=None) -> HumanHandStation:
+                             stiffness: float = JOINT_STIFFNESS_NM_RAD, meshcat=None,
+                             table: bool = False) -> HumanHandStation:
     """The human hand at pose ``X_OH`` (hand frame in the object frame) around a fixed object.
 
     Parameters
@@ -98,6 +99,10 @@ def build_human_hand_station(object_name: str, X_OH: RigidTransform, hand_length
         Plant step, s (SAP solver).
     stiffness : float
         Joint stiffness, N m/rad.
+    table : bool
+        Add the simulation core's table under the object (its top at the object's bottom), so the
+        fingers stop on it as they do when grasping from a table; default: the object alone in
+        space, as in the thesis' Simox evaluation.
     """
     spec = get_object(object_name)
     if not (math.isfinite(stiffness) and stiffness > 0):
@@ -114,6 +119,10 @@ def build_human_hand_station(object_name: str, X_OH: RigidTransform, hand_length
         plant.get_body(plant.GetBodyIndices(obj)[0])
     X_WO = RigidTransform([0.0, 0.0, 0.5])
     plant.WeldFrames(plant.world_frame(), obj_body.body_frame(), X_WO)
+    if table:
+        top = parser.AddModels(str(models_dir() / "table.sdf"))[0]
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("table_top", top),
+                         RigidTransform([0.0, 0.0, X_WO.translation()[2] - spec.height / 2]))
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("palm", hand), X_WO @ X_OH)
     plant.set_gravity_enabled(hand, False)
     damping = JOINT_DAMPING_RATIO * stiffness
@@ -170,7 +179,7 @@ def contact_friction() -> float:
 def soft_synergy_grasp(object_name: str, X_OH: RigidTransform, posture, hand_length_m: float = 0.18,
                        close_s: float = 0.6, settle_s: float = 0.4, time_step: float = 0.001,
                        stiffness: float = JOINT_STIFFNESS_NM_RAD, meshcat=None,
-                       start_posture=None) -> SoftSynergyGrasp:
+                       start_posture=None, table: bool = False) -> SoftSynergyGrasp:
     """Close the human hand from ``start_posture`` (default: the open hand) towards ``posture``
     (22,) rad around a fixed object.
 
@@ -183,7 +192,7 @@ def soft_synergy_grasp(object_name: str, X_OH: RigidTransform, posture, hand_len
                                                             LOWER_22, UPPER_22)
     traj = PiecewisePolynomial.FirstOrderHold([0.0, close_s, close_s + settle_s + 1.0],
                                               np.column_stack([q0, q_ref, q_ref]))
-    st = build_human_hand_station(object_name, X_OH, hand_length_m, traj, time_step, stiffness, meshcat)
+    st = build_human_hand_station(object_name, X_OH, hand_length_m, traj, time_step, stiffness, meshcat, table)
     sim = Simulator(st.diagram)
     ctx = sim.get_mutable_context()
     pc = st.plant.GetMyMutableContextFromRoot(ctx)

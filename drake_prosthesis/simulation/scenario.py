@@ -61,6 +61,12 @@ class ForearmScript:
     a top grasp across an object lying on the table)."""
     grasp_height: Optional[float] = None
     """Side grasps: height above the table of the grasp point, m (default min(0.6 h, h - 0.035))."""
+    palm_pose: Optional[list[float]] = None
+    """The palm frame's pose at the grasp in the object's frame: [x, y, z] m then [roll, pitch,
+    yaw] deg (Drake's RollPitchYaw). Given, it replaces the placement by ``approach``,
+    ``clearance``, ``top_clearance``, ``hand_yaw_deg`` and ``grasp_height``; the reach still comes
+    along the palm normal from ``standoff`` (``approach`` only names the critical direction of the
+    rotation). E.g. a grasp transferred from the human hand (``study.grasp_transfer``)."""
     start_delay: float = 0.2
     reach_duration: float = 1.5
     close_duration: float = 1.0
@@ -329,6 +335,11 @@ def validate_scenario(s: Scenario) -> Scenario:
     if s.forearm.grasp_height is not None and not 0 < s.forearm.grasp_height <= OBJECTS[s.object.name].height:
         raise UserError(f"forearm.grasp_height: must be in (0, {OBJECTS[s.object.name].height:g}] m, the "
                         f"height of {s.object.name}, got {s.forearm.grasp_height:g}")
+    if s.forearm.palm_pose is not None:
+        _validate_palm_pose(s.forearm.palm_pose)
+        if s.episode is not None:
+            raise UserError("forearm.palm_pose: applies to the scripted forearm only; the closed-loop "
+                            "episode places the hand by episode.approach")
     if s.episode is not None:
         _validate_episode(s.episode)
         if s.episode.subject_distribution:
@@ -339,6 +350,17 @@ def validate_scenario(s: Scenario) -> Scenario:
             except UserError as err:
                 raise UserError(f"episode.{err}") from None
     return s
+
+
+def _validate_palm_pose(v) -> None:
+    if len(v) != 6:
+        raise UserError(f"forearm.palm_pose: must be [x, y, z, roll, pitch, yaw] (m, deg), got {len(v)} numbers")
+    if not all(math.isfinite(x) for x in v):
+        raise UserError(f"forearm.palm_pose: must be finite numbers, got {list(v)}")
+    if max(abs(x) for x in v[:3]) > 0.5:
+        raise UserError(f"forearm.palm_pose: position must be within 0.5 m of the object, got {list(v[:3])}")
+    if max(abs(x) for x in v[3:]) > 360.0:
+        raise UserError(f"forearm.palm_pose: angles must be in [-360, 360] deg, got {list(v[3:])}")
 
 
 def _validate_episode(e: EpisodeConfig) -> None:

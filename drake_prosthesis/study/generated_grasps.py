@@ -11,11 +11,11 @@ contacts at the end of the first hold (mean Ferrari-Canny epsilon over 50 hand p
 +/-10 mm and +/-10 deg, thesis 3.1.4 after Weisz and Allen 2012) is computed like Fig. 3.11.
 
 Placement of the hand (thesis 5.2: "positioned manually in the direction promoting the desired
-grasp direction and type") follows the object's shape, see :func:`hand_placement`: upright
-objects take cylinder grasps from the side, lying ones from the top with the fingers across them;
-spheres from the top with the palm on them; disk and pinch grasps from the top with the
-fingertips on the object's sides. The generated motor targets are applied as the thesis' mapping
-gives them (``closure_margin`` 0) or as a soft-synergy reference a fixed margin past them.
+grasp direction and type"): by default each generated grasp is executed on the simulated human
+hand first, and its palm pose places the prosthesis, its fingertips give the motor targets and
+the soft-synergy overshoot the closure past contact (:mod:`~drake_prosthesis.study.grasp_transfer`).
+``placement="shape"`` keeps the earlier per-shape rules (:func:`hand_placement`). Every grasp that
+loses points gets its cause traced from the logged contacts and object motion (:func:`failure_cause`).
 
 Results are appended to ``grasps.jsonl`` one grasp per line as soon as it finishes, so an
 interrupted evaluation resumes where it stopped.
@@ -24,7 +24,6 @@ interrupted evaluation resumes where it stopped.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 import math
 import zlib
@@ -35,6 +34,8 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from drake_prosthesis.errors import UserError
+from drake_prosthesis.study.grasp_runs import (SIM_MODEL_OF, EvaluationObject, _model_identity, check_run_config,
+                                               evaluation_objects, run_resumable)
 
 __all__ = [
     "THESIS_5_2", "THESIS_FIG_3_11", "POWER_GRASP_TYPES", "SIM_MODEL_OF", "EvaluationObject",
@@ -51,12 +52,6 @@ THESIS_5_2 = {
 THESIS_FIG_3_11 = {"power": (0.3, 0.5), "pinch": (0.05, 0.2)}
 
 POWER_GRASP_TYPES = ("cylindrical", "spherical", "disk")
-
-#: Simulated model (``drake_prosthesis.plant.objects.OBJECTS``) of each demonstration object name.
-SIM_MODEL_OF = {
-    "band-aid package": "band_aid", "rusk box": "rusk", "green soup packet": "green_soup",
-    "powdered sugar box": "powdered_sugar",
-}
 
 #: Objects lower than this lie on the table (handles, cutlery); cylinder grasps take them from
 #: the top, m.
@@ -80,11 +75,6 @@ TOP_CLEARANCE_M = {"cylindrical": 0.03, "disk": 0.015, "pinch": 0.015}
 #: Elongation (long / short horizontal extent) above which the hand is turned so that the
 #: thumb-finger opposition runs across the object's short side.
 ELONGATED_RATIO = 1.2
-
-
-def sim_model_name(demo_name: str) -> str:
-    """Simulated model of a demonstration object name (``"tomato soup can"`` -> ``tomato_soup_can``)."""
-    return SIM_MODEL_OF.get(demo_name, demo_name.replace(" ", "_").replace("-", "_"))
 
 
 def hand_placement(model: str, grasp_type: str) -> dict:
@@ -141,65 +131,6 @@ def hand_placement(model: str, grasp_type: str) -> dict:
     return out
 
 
-@dataclass(frozen=True)
-class EvaluationObject:
-    """One (grasp type, object) of the evaluation.
-
-    Attributes
-    ----------
-    grasp_type : cylindrical | spherical | disk | pinch
-    name : the object's name in the demonstration data
-    model : its simulated model in ``drake_prosthesis.plant.objects.OBJECTS``
-    objects_set : "training" (static grasping study) or "novel" (thesis 5.2)
-    also_in_training : a novel object that the (synthetic) training data also contains
-    """
-
-    grasp_type: str
-    name: str
-    model: str
-    objects_set: str
-    also_in_training: bool = False
-
-
-def evaluation_objects(grasp_types: Sequence[str] | None = None,
-                       objects: Sequence[str] | None = None) -> list[EvaluationObject]:
-    """The thesis 5.2 objects: per type the ten static-study objects and three novel ones.
-
-    ``objects`` (demonstration names or model names) restricts the list; an unknown name is a
-    UserError listing the known ones.
-    """
-    from drake_prosthesis.datasets.static_study import STATIC_OBJECTS
-    from drake_prosthesis.plant.objects import OBJECTS
-    from drake_prosthesis.synergies.prosthesis_mapping import (
-        NOVEL_OBJECTS_5_2, PROSTHESIS_GRASP_TYPES)
-
-    types = list(grasp_types or PROSTHESIS_GRASP_TYPES)
-    for gt in types:
-        if gt not in PROSTHESIS_GRASP_TYPES:
-            raise UserError(f"grasp type {gt!r} cannot be done by the prosthesis; "
-                            f"choose from {', '.join(PROSTHESIS_GRASP_TYPES)}")
-    rows = []
-    for gt in types:
-        training = list(STATIC_OBJECTS[gt])
-        for kind, names in (("training", training), ("novel", NOVEL_OBJECTS_5_2[gt])):
-            for name in names:
-                model = sim_model_name(name)
-                if model not in OBJECTS:
-                    raise UserError(f"object {name!r} ({gt}) has no simulated model {model!r} in "
-                                    "drake_prosthesis.plant.objects.OBJECTS")
-                rows.append(EvaluationObject(gt, name, model, kind,
-                                             kind == "novel" and name in training))
-    if objects:
-        wanted = set(objects)
-        known = {r.name for r in rows} | {r.model for r in rows}
-        unknown = sorted(wanted - known)
-        if unknown:
-            raise UserError(f"unknown evaluation object(s) {', '.join(map(repr, unknown))}; "
-                            f"known: {', '.join(sorted({r.model for r in rows}))}")
-        rows = [r for r in rows if r.name in wanted or r.model in wanted]
-    return rows
-
-
 @dataclass
 class GeneratedGraspConfig:
     """Parameters of the evaluation.
@@ -210,12 +141,15 @@ class GeneratedGraspConfig:
     seed : seed of the synergy samples (each grasp's generator is derived from it and its key)
     contact_mode : fast (point contact) or fidelity (hydroelastic)
     time_step : plant step, s; None: the contact mode's default (docs/physics.md)
-    closure_margin : added to both relative motor targets (clipped to 1); 0 applies the thesis'
-        mapping as it is, > 0 makes the targets a soft-synergy reference past the object (the
-        synthetic postures close exactly onto the surface; a firm human grasp flexes further by
-        the soft-tissue squeeze, and the position-controlled motors build force only from a
-        target past contact). 0.15 of the joint ranges is 9-12 deg per thumb joint and 13-17 deg
-        per finger joint; 1 closes fully (the placement's ceiling)
+    placement : ``human`` (default): the grasp is executed on the simulated human hand first and
+        its palm pose places the prosthesis (``study.grasp_transfer``); ``shape``: the
+        per-shape placement rules of :func:`hand_placement`
+    mapping : motor targets, ``fingertip`` (default; nearest prosthesis fingertip path points to
+        the human hand's tips, needs placement ``human``) or ``joint_average`` (thesis 5.2)
+    closure_margin : None (default): the soft-synergy rule, each target lies the human hand's
+        soft-synergy overshoot past the mapped closure (``grasp_transfer.soft_synergy_margin``:
+        0.20 thumb, 0.22 fingers); a number: added to both relative motor targets instead (0
+        applies the mapping as it is). Targets are clipped to 1 (fully closed)
     hold_duration : both holds of the protocol, s (thesis: 3 s; shorter only for tests)
     effort_limit : fraction of the motors' stall current (sets the grasp force)
     n_perturbations, max_translation_m, max_rotation_deg : robust epsilon (thesis: 50, 10 mm, 10 deg)
@@ -225,7 +159,9 @@ class GeneratedGraspConfig:
     seed: int = 0
     contact_mode: str = "fast"
     time_step: float | None = None
-    closure_margin: float = 0.0
+    placement: str = "human"
+    mapping: str = "fingertip"
+    closure_margin: float | None = None
     hold_duration: float = 3.0
     effort_limit: float = 1.0
     n_perturbations: int = 50
@@ -240,8 +176,17 @@ class GeneratedGraspConfig:
             raise UserError(f"contact_mode must be 'fast' or 'fidelity', got {self.contact_mode!r}")
         if self.time_step is not None and not (math.isfinite(self.time_step) and 0 < self.time_step <= 0.01):
             raise UserError(f"time_step must be in (0, 0.01] s, got {self.time_step}")
-        if not (math.isfinite(self.closure_margin) and 0.0 <= self.closure_margin <= 1.0):
-            raise UserError(f"closure_margin must be in [0, 1], got {self.closure_margin}")
+        if self.placement not in ("human", "shape"):
+            raise UserError(f"placement must be 'human' or 'shape', got {self.placement!r}")
+        from drake_prosthesis.study.grasp_transfer import MAPPINGS
+
+        if self.mapping not in MAPPINGS:
+            raise UserError(f"mapping must be one of {', '.join(MAPPINGS)}, got {self.mapping!r}")
+        if self.mapping == "fingertip" and self.placement != "human":
+            raise UserError("mapping 'fingertip' needs placement 'human' (the human hand's fingertips)")
+        if self.closure_margin is not None and not (
+                math.isfinite(self.closure_margin) and 0.0 <= self.closure_margin <= 1.0):
+            raise UserError(f"closure_margin must be in [0, 1] or None (the soft-synergy rule), got {self.closure_margin}")
         if not (math.isfinite(self.hold_duration) and self.hold_duration > 0):
             raise UserError(f"hold_duration must be > 0 s, got {self.hold_duration}")
         if not (0.0 < self.effort_limit <= 1.0):
@@ -274,9 +219,16 @@ def plan_grasps(model, objects: Iterable[EvaluationObject], config: GeneratedGra
     thumb_target, finger_target (commanded, with ``closure_margin``)
     """
     from drake_prosthesis.plant.objects import get_object
+    from drake_prosthesis.plant.prosthesis_hand import dimensions_for
+    from drake_prosthesis.study.grasp_transfer import soft_synergy_margin
+    from drake_prosthesis.synergies.postural import MMM_HAND_LENGTH_M
     from drake_prosthesis.synergies.prosthesis_mapping import PostureToMotorMapping
 
     mapping = mapping or PostureToMotorMapping()
+    dims = dimensions_for("female")
+    # the human hand standing in for the prosthesis has its length; the shape rules keep the MMM hand's
+    hand_length = dims.hand_length if config.placement == "human" else MMM_HAND_LENGTH_M
+    soft = soft_synergy_margin(dims)
     plan = []
     for ob in objects:
         if ob.grasp_type not in getattr(model, "classes_", []):
@@ -285,15 +237,17 @@ def plan_grasps(model, objects: Iterable[EvaluationObject], config: GeneratedGra
         d = float(get_object(ob.model).grasp_diameter)
         for i in range(int(config.per_object)):
             key = f"{ob.grasp_type}/{ob.model}/{ob.objects_set}/{i}"
-            q = model.generate(ob.grasp_type, d, rng=_grasp_rng(config.seed, key))[0]
+            q = model.generate(ob.grasp_type, d, rng=_grasp_rng(config.seed, key), hand_length_m=hand_length)[0]
             thumb, fingers = (float(v) for v in mapping.motor_targets(q[None])[0])
-            m = config.closure_margin
+            m_t, m_f = ((soft["thumb"], soft["fingers"]) if config.closure_margin is None
+                        else (config.closure_margin, config.closure_margin))
             plan.append({
                 "key": key, "grasp_type": ob.grasp_type, "object": ob.name, "model": ob.model,
                 "objects_set": ob.objects_set, "also_in_training": ob.also_in_training,
                 "index": i, "diameter_m": d, "posture_rad": [float(v) for v in q],
                 "thumb_motor": thumb, "finger_motor": fingers,
-                "thumb_target": min(1.0, thumb + m), "finger_target": min(1.0, fingers + m),
+                "hand_length_m": hand_length,
+                "thumb_target": min(1.0, thumb + m_t), "finger_target": min(1.0, fingers + m_f),
             })
     return plan
 
@@ -308,13 +262,17 @@ def grasp_scenario(grasp: dict, config: GeneratedGraspConfig, place: dict | None
     if place is None:
         place = hand_placement(grasp["model"], grasp["grasp_type"])
     s = Scenario()
+    if place.get("palm_pose") is not None:
+        s.forearm.palm_pose = [float(v) for v in place["palm_pose"]]
     s.object.name = grasp["model"]
     s.contact_mode = config.contact_mode
     s.time_step = config.time_step
     s.seed = int(config.seed)
     s.forearm.approach = place["approach"]
     s.forearm.hand_yaw_deg = float(place["hand_yaw_deg"])
-    if place["approach"] == "side":
+    if s.forearm.palm_pose is not None:
+        pass  # the pose replaces the shape rules' height and clearance
+    elif place["approach"] == "side":
         s.forearm.grasp_height = place["grasp_height_m"]
     else:
         s.forearm.top_clearance = float(place["top_clearance_m"])
@@ -409,6 +367,82 @@ def contacts_from_state(station, state: np.ndarray):
     return points, normals, pivot, project
 
 
+def contact_bodies(station, state: np.ndarray) -> dict[str, list[str]]:
+    """Hand links touching the object and the table in a plant state (point-pair penetrations):
+    ``{"object": [...], "table": [...]}``; ``object_table`` is True if the object rests on the table."""
+    plant = station.plant
+    ctx = station.diagram.CreateDefaultContext()
+    pc = station.diagram.GetMutableSubsystemContext(plant, ctx)
+    plant.SetPositionsAndVelocities(pc, np.asarray(state, dtype=float))
+    qo = plant.get_geometry_query_input_port().Eval(pc)
+    hand, obj = _hand_and_object_geometries(plant, station)
+    inspector = qo.inspector()
+    out = {"object": set(), "table": set(), "object_table": False}
+    for pp in qo.ComputePointPairPenetration():
+        a, b = pp.id_A, pp.id_B
+        if a in hand or b in hand:
+            h, other = (a, b) if a in hand else (b, a)
+            name = plant.GetBodyFromFrameId(inspector.GetFrameId(h)).name()
+            if other in obj:
+                out["object"].add(name)
+            elif other not in hand:
+                out["table"].add(name)
+        elif (a in obj) != (b in obj):
+            out["object_table"] = True
+    return {"object": sorted(out["object"]), "table": sorted(out["table"]), "object_table": out["object_table"]}
+
+
+def failure_cause(result, row: dict) -> str | None:
+    """Why a grasp lost points, traced from the logged states: None for 4 points.
+
+    Looks at the object's motion before the lift (pushed by the reach or the closing), the hand
+    links touching the object and the table at the end of the closing, and the phase where the
+    object moved in the hand (lifting, holding, rotating).
+    """
+    rep, a = result.report, row["assessment"]
+    if row["score"] >= 4:
+        return None
+    times = np.asarray(result.times)
+    states = result.signals["state"].data()
+    ph = rep["phases_s"]
+
+    def at(t):
+        return states[:, max(int(np.searchsorted(times, t, side="right")) - 1, 0)]
+
+    plant = result.station.plant
+    ctx = plant.CreateDefaultContext()
+
+    def obj_pos(x):
+        plant.SetPositionsAndVelocities(ctx, x)
+        return np.asarray(plant.EvalBodyPoseInWorld(ctx, result.station.object_body).translation())
+
+    moved = float(np.linalg.norm(obj_pos(at(ph["lift_start"])) - obj_pos(states[:, 0])))
+    touch = contact_bodies(result.station, at(ph["lift_start"] - 1e-3))
+    on_obj = touch["object"]
+    thumb = [b for b in on_obj if b.startswith("thumb")]
+    fingers = [b for b in on_obj if b.split("_")[0] in ("index", "middle", "ring", "little")]
+    palm = "palm" in on_obj
+    where = (f"at the end of the closing the object touches {', '.join(on_obj) if on_obj else 'no hand link'}"
+             + (f"; {', '.join(touch['table'])} on the table" if touch["table"] else ""))
+    parts = []
+    if moved > 0.01:
+        parts.append(f"the reach and closing pushed the object {moved * 1e3:.0f} mm")
+    if not on_obj:
+        parts.append("no contact: the hand closed past the object")
+    elif not thumb or not (fingers or palm):
+        parts.append("no opposition: only " + ("the thumb" if thumb else "the fingers/palm") + " touch it")
+    if not a["grasped_and_lifted"]:
+        parts.append("not lifted: it stayed on the table" if touch["object_table"] or a["lift_height_m"] < 0.01
+                     else "not lifted")
+    elif not a["no_motion_lifting"]:
+        parts.append(f"slipped {a['slip_lifting_m'] * 1e3:.0f} mm / {a['slip_lifting_deg']:.0f} deg in the hand while lifting")
+    if a["grasped_and_lifted"] and not a["stays_in_hand"]:
+        parts.append("dropped while rotating")
+    elif a["stays_in_hand"] and not a["no_motion_rotating"]:
+        parts.append(f"slipped {a['slip_rotating_m'] * 1e3:.0f} mm / {a['slip_rotating_deg']:.0f} deg in the hand while rotating")
+    return "; ".join(parts) + f" ({where})"
+
+
 def robust_epsilon_at(station, state: np.ndarray, config: GeneratedGraspConfig, rng) -> dict:
     """Nominal and robust epsilon (thesis 3.1.4) of the contacts of a plant state."""
     from drake_prosthesis.metrics.epsilon import robust_epsilon
@@ -435,7 +469,24 @@ def execute_grasp(grasp: dict, config: GeneratedGraspConfig) -> dict:
     """Simulate one planned grasp with the 4-point protocol; its result row (JSON-ready)."""
     from drake_prosthesis.simulation.run import run_scenario
 
-    place = hand_placement(grasp["model"], grasp["grasp_type"])
+    transfer = None
+    if config.placement == "human":
+        from drake_prosthesis.plant.prosthesis_hand import dimensions_for
+        from drake_prosthesis.study.grasp_transfer import transfer_grasp
+
+        try:
+            transfer = transfer_grasp(grasp["grasp_type"], grasp["object"], grasp["model"], grasp["posture_rad"],
+                                      dimensions_for("female"), config.mapping)
+        except (UserError, RuntimeError) as err:  # no placement: a result with its cause
+            return {**grasp, "approach": None, "score": 0, "error": f"{type(err).__name__}: {err}",
+                    "failure_cause": "placement: " + str(err), "expected_failure": None}
+        grasp = {**grasp, **{k: transfer[k] for k in ("thumb_motor", "finger_motor", "thumb_target",
+                                                       "finger_target")}}
+        place = {"approach": "top" if transfer["human_palm_down"] > 0.5 else "side", "hand_yaw_deg": 0.0,
+                 "palm_pose": transfer["palm_pose"], "expected_failure": None,
+                 "rule": "the human hand's palm pose (grasp centre to grasp centre)"}
+    else:
+        place = hand_placement(grasp["model"], grasp["grasp_type"])
     scenario = grasp_scenario(grasp, config, place)
     result = run_scenario(scenario, progress=False, monitors=True)
     rep = result.report
@@ -448,6 +499,8 @@ def execute_grasp(grasp: dict, config: GeneratedGraspConfig) -> dict:
         "top_clearance_m": scenario.forearm.top_clearance if scenario.forearm.approach == "top" else None,
         "hand_yaw_deg": scenario.forearm.hand_yaw_deg,
         "placement_rule": place["rule"],
+        "palm_pose": scenario.forearm.palm_pose,
+        "transfer": transfer,
         "expected_failure": place["expected_failure"],
         "score": int(rep["score"]),
         "assessment": rep["assessment"],
@@ -455,6 +508,7 @@ def execute_grasp(grasp: dict, config: GeneratedGraspConfig) -> dict:
         "max_contact_force_N": rep["max_contact_force_N"],
         "wall_time_s": rep.get("wall_time_s"),
     })
+    row["failure_cause"] = failure_cause(result, row)
     if row["score"] >= 1:  # grasped and lifted: quality of the contacts at the end of the hold
         times = np.asarray(result.times)
         t_end = float(rep["phases_s"]["hold_end"])
@@ -503,6 +557,7 @@ def summarize(rows: list[dict], label: str) -> dict:
                 "objects_set": v[0]["objects_set"], "also_in_training": v[0]["also_in_training"],
                 "approach": v[0]["approach"], "hand_yaw_deg": v[0].get("hand_yaw_deg", 0.0),
                 "expected_failure": v[0].get("expected_failure"), **_success(v), "robust_epsilon": _eps_stats(v),
+                "failure_causes": [x.get("failure_cause") for x in v if x.get("failure_cause")],
                 "thumb_target": float(np.mean([x["thumb_target"] for x in v])),
                 "finger_target": float(np.mean([x["finger_target"] for x in v]))}
                for v in per_object.values()]
@@ -555,11 +610,16 @@ def markdown_table(summary: dict) -> str:
         s = o["objects_set"] + (" (also in training)" if o["also_in_training"] else "")
         yaw = o.get("hand_yaw_deg") or 0.0
         lines.append(f"| {_TYPE_LABEL[o['grasp_type']]} | {o['object']} | {s} | "
-                     f"{o['approach']}{f' ({yaw:.0f} deg)' if yaw else ''} | "
+                     f"{o['approach'] or '-'}{f' ({yaw:.0f} deg)' if yaw else ''} | "
                      f"{o['thumb_target']:.2f} / {o['finger_target']:.2f} | "
                      f"{o['points']}/{o['max_points']} | "
                      f"{'-' if not e['n'] else format(e['mean'], '.3f')} | "
                      f"{o.get('expected_failure') or ''} |")
+    failures = [(o, c) for o in summary["per_object"] for c in o.get("failure_causes", [])]
+    if failures:
+        lines += ["", "Why points were lost (traced from the logged contacts and object motion):", ""]
+        lines += [f"* {_TYPE_LABEL[o['grasp_type']]} / {o['object']} ({o['points']}/{o['max_points']}): {c}"
+                  for o, c in failures]
     lines += ["", "The thesis' numbers are for the real KIT Prosthetic Hand (success) and the human "
               "hand model in Simox (epsilon) with synergies learned from human demonstrations; "
               "ours are simulated, with a model trained on synthetic data.", ""]
@@ -635,77 +695,6 @@ def _plot(summary: dict, out: Path) -> list[Path]:
 # ----------------------------------------------------------------------------------------------
 # the evaluation
 # ----------------------------------------------------------------------------------------------
-def _model_identity(model, model_dir: Path | None) -> dict:
-    meta = getattr(model, "metadata_", {}) or {}
-    h = hashlib.sha256(json.dumps(meta, sort_keys=True, default=str).encode()).hexdigest()[:16]
-    return {"dir": str(model_dir) if model_dir else "default (shipped)",
-            "metadata_hash": h, "training_data_hash": meta.get("training_data_hash")}
-
-
-def _read_done(path: Path) -> dict[str, dict]:
-    """Finished grasps of ``grasps.jsonl``; a line cut by an interruption is dropped (that grasp
-    is redone) and the file rewritten without it, so new lines append cleanly."""
-    done = {}
-    if not path.is_file():
-        return done
-    text = path.read_text()
-    bad = False
-    for line in text.splitlines():
-        line = line.strip()
-        if not line:
-            continue
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            bad = True
-            continue
-        done[row["key"]] = row
-    if bad or (text and not text.endswith("\n")):
-        tmp = path.with_suffix(".jsonl.tmp")
-        tmp.write_text("".join(json.dumps(r, default=float) + "\n" for r in done.values()))
-        tmp.replace(path)
-    return done
-
-
-def check_run_config(out: Path, setup: dict) -> None:
-    """Write ``out/run_config.json``, or refuse (UserError) a folder holding another evaluation."""
-    path = out / "run_config.json"
-    if not path.is_file():
-        path.write_text(json.dumps(setup, indent=1) + "\n")
-        return
-    old = json.loads(path.read_text())
-    if old != json.loads(json.dumps(setup)):
-        diff = [k for k in setup.get("config", {}) if old.get("config", {}).get(k) != setup["config"][k]]
-        what = ", ".join(diff) if diff else "the postural model or the method"
-        raise UserError(f"{out} holds results of a different evaluation ({what} differ); "
-                        "use another --out or delete that folder")
-
-
-def run_resumable(plan: list[dict], results_path: Path, execute, progress: bool, desc: str) -> dict[str, dict]:
-    """Run ``execute(grasp) -> row`` for every grasp of ``plan`` not yet in ``results_path``
-    (one JSON line each, appended as it finishes); returns key -> row of all finished grasps."""
-    done = _read_done(results_path)
-    todo = [g for g in plan if g["key"] not in done]
-    bar = None
-    if progress and todo:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(plan), initial=len(plan) - len(todo), unit="grasp", desc=desc)
-    with results_path.open("a") as f:
-        for g in todo:
-            if bar is not None:
-                bar.set_postfix_str(g["key"])
-            row = execute(g)
-            f.write(json.dumps(row, default=float) + "\n")
-            f.flush()
-            done[g["key"]] = row
-            if bar is not None:
-                bar.update(1)
-    if bar is not None:
-        bar.close()
-    return done
-
-
 def run_evaluation(out_dir: str | Path, model_dir: str | Path | None = None,
                    config: GeneratedGraspConfig | None = None,
                    objects: Sequence[str] | None = None, grasp_types: Sequence[str] | None = None,
@@ -734,8 +723,11 @@ def run_evaluation(out_dir: str | Path, model_dir: str | Path | None = None,
     done = run_resumable(plan, results_path, lambda g: execute_grasp(g, config), progress, "generated grasps")
     rows = [done[g["key"]] for g in plan]
     label = (f"simulated KIT-like prosthesis, postural synergy model trained on {trained_on}"
-             + ("" if config.closure_margin == 0 else
-                f", motor targets + {config.closure_margin:.2f} (soft-synergy margin)")
+             + (", placed by the simulated human hand's grasp" if config.placement == "human"
+                else ", placed by the per-shape rules")
+             + f", {config.mapping.replace('_', '-')} mapping"
+             + (", soft-synergy closure past contact" if config.closure_margin is None else
+                "" if config.closure_margin == 0 else f", motor targets + {config.closure_margin:.2f}")
              + ("" if config.hold_duration == 3.0 else f", holds {config.hold_duration:g} s "
                 "(shortened: not the thesis protocol)"))
     summary = summarize(rows, label)

@@ -304,8 +304,8 @@ def run_human_evaluation(out_dir: str | Path, model_dir: str | Path | None = Non
     Writes ``grasps.jsonl`` (a rerun with the same configuration skips the finished grasps),
     ``human_epsilon.json`` / ``.md`` and ``human_epsilon.png`` (cf. Fig. 3.11). Returns the summary.
     """
-    from drake_prosthesis.study.generated_grasps import (_model_identity, check_run_config, evaluation_objects,
-                                                         run_resumable)
+    from drake_prosthesis.study.grasp_runs import (_model_identity, check_run_config, evaluation_objects,
+                                                   run_resumable)
     from drake_prosthesis.synergies.postural import MMM_HAND_LENGTH_M, SynergyAutoencoder, load_default_model
 
     config = (config or HumanGraspConfig()).validate()

@@ -1,0 +1,109 @@
+"""From a grasp of the simulated human hand to the prosthesis (placement, fingertip mapping)."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw
+
+from drake_prosthesis.errors import UserError
+from drake_prosthesis.plant.prosthesis_hand import dimensions_for
+from drake_prosthesis.study import grasp_transfer as gt
+
+DIMS = dimensions_for("female")
+
+
+def test_palm_pose_puts_grasp_centre_on_grasp_centre_with_axes_aligned():
+    X_OH = RigidTransform(RollPitchYaw(0.3, -0.2, 1.0), [0.05, -0.02, 0.1])
+    c_H = np.array([0.06, 0.01, -0.012])
+    g_P = np.asarray(DIMS.grasp_center())
+    X_OP = gt.prosthesis_palm_pose(X_OH, c_H, g_P)
+    assert np.allclose(X_OP @ g_P, X_OH @ c_H, atol=1e-12)
+    R_HP = (X_OH.rotation().inverse() @ X_OP.rotation()).matrix()
+    assert np.allclose(R_HP[:, 0], [1, 0, 0])  # distal on distal
+    assert np.allclose(R_HP[:, 2], [0, 0, -1])  # prosthesis volar (+z) on the human palmar side (-z)
+
+
+def test_square_to_axis_turns_about_the_palm_normal_through_the_grasp_centre():
+    g_P = np.asarray(DIMS.grasp_center())
+    X_OP = RigidTransform(RollPitchYaw(-math.pi / 2, 0.0, 0.0), [0.0, -0.05, 0.0]) @ \
+        RigidTransform(RollPitchYaw(0.0, 0.0, math.radians(12.0)), [0.0, 0.0, 0.0])
+    X = gt.square_to_axis(X_OP, g_P, np.array([0.0, 0.0, 1.0]))
+    assert abs(X.rotation().matrix()[:, 0] @ [0, 0, 1]) < 1e-9  # fingers square to the axis
+    assert np.allclose(X @ g_P, X_OP @ g_P)  # the grasp centre stays
+    assert np.allclose(X.rotation().matrix()[:, 2], X_OP.rotation().matrix()[:, 2])  # same palm normal
+
+
+def test_soft_synergy_margin_is_the_human_overshoot_over_each_joint_span():
+    from drake_prosthesis.study.human_grasps import OVERSHOOT_RAD
+
+    m = gt.soft_synergy_margin(DIMS)
+    assert m["fingers"] == pytest.approx(OVERSHOOT_RAD / DIMS.finger_flexion_range)
+    assert m["thumb"] == pytest.approx(OVERSHOOT_RAD / (DIMS.thumb_closed_angle - DIMS.thumb_open_angle))
+
+
+def test_human_placement_is_the_approach_a_person_uses():
+    # lying on the table: from the top, fingers across it; standing: from the side, thumb up
+    spoon = gt.human_hand_placement("cylindrical", "spoon", "spoon", DIMS.hand_length)
+    assert spoon.palm_down > 0.9
+    R = spoon.X_OH.rotation().matrix()
+    assert abs(R[:, 0] @ spoon.across_axis_O) < 0.35  # fingers (x) across the spoon's axis (oblique human grip)
+    can = gt.human_hand_placement("cylindrical", "tomato soup can", "tomato_soup_can", DIMS.hand_length)
+    Rc = can.X_OH.rotation().matrix()
+    assert abs(can.palm_down) < 0.3 and Rc[2, 1] > 0.7 and Rc[0, 0] > 0.7  # thumb up, fingers +x
+    apple = gt.human_hand_placement("spherical", "apple", "apple", DIMS.hand_length)
+    assert apple.palm_down > 0.99 and apple.across_axis_O is None
+    # every placement clears the object and the table with the start posture
+    for p, model in ((spoon, "spoon"), (can, "tomato_soup_can"), (apple, "apple")):
+        d_obj, d_tab = gt._Clearance(model, DIMS.hand_length).depths(p.X_OH, p.preshape)
+        assert d_obj <= -gt.PLACEMENT_GAP_M + 1e-9 and d_tab <= -gt.PLACEMENT_GAP_M + 1e-9
+
+
+def test_fingertip_mapping_reaches_the_human_fingertips_on_a_known_grasp():
+    """The human hand's final soup-can grasp: the prosthesis fingertips at the mapped closure lie
+    within 50 mm (fingers, in the flexion plane; measured 43 mm: the two-link prosthesis finger
+    cannot wrap like the three-link human one) of the human's."""
+    from drake_prosthesis.grasp_db.human_grasp_db import prosthesis_closing_paths
+    from drake_prosthesis.plant.human_hand import HumanHand
+    from drake_prosthesis.simulation.human_station import soft_synergy_grasp
+    from drake_prosthesis.study.human_grasps import soft_reference
+    from drake_prosthesis.synergies.postural import load_default_model
+    from drake_prosthesis.plant.human_hand import human_from_glove
+
+    L = DIMS.hand_length
+    place = gt.human_hand_placement("cylindrical", "tomato soup can", "tomato_soup_can", L)
+    q16 = load_default_model().generate("cylindrical", 0.066, rng=0, hand_length_m=L)[0]
+    g = soft_synergy_grasp("tomato_soup_can", place.X_OH, soft_reference(human_from_glove(q16)), L,
+                           start_posture=place.preshape, table=True)
+    tips = HumanHand(L).fingertips(g.posture)
+    paths = prosthesis_closing_paths("female")
+    c_H, g_P = gt.grasp_centres("cylindrical", place, tips, g.fingers_in_contact, DIMS, paths)
+    X_HP = place.X_OH.inverse() @ gt.prosthesis_palm_pose(place.X_OH, c_H, g_P)
+    m = gt.fingertip_motor_targets(tips, g.fingers_in_contact, X_HP, paths)
+    assert 0.0 < m["fingers"] < 1.0
+    assert m["finger_distance_m"] < 0.050
+    # the stated distance is the one of the path point the closure names
+    k = int(np.argmin(np.abs(paths.closure - m["fingers"])))
+    group = [["thumb", "index", "middle", "ring", "little"].index(f) for f in g.fingers_in_contact if f != "thumb"]
+    tip_P = X_HP.inverse() @ tips[group].mean(axis=0)
+    assert np.linalg.norm(paths.middle_tip[k, [0, 2]] - tip_P[[0, 2]]) == pytest.approx(m["finger_distance_m"])
+
+
+def test_bad_input_is_named():
+    with pytest.raises(UserError, match="mapping"):
+        gt.transfer_grasp("cylindrical", "tomato soup can", "tomato_soup_can", np.zeros(16), DIMS, mapping="nearest")
+    with pytest.raises(UserError, match="16 finite glove angles"):
+        gt.transfer_grasp("cylindrical", "tomato soup can", "tomato_soup_can", np.zeros(22), DIMS)
+    with pytest.raises(UserError, match="tips_H"):
+        gt.fingertip_motor_targets(np.zeros((4, 3)), [], RigidTransform(), None)
+
+
+def test_scenario_palm_pose_is_checked():
+    from drake_prosthesis.simulation.scenario import load_scenario
+
+    s = load_scenario(data="forearm: {palm_pose: [0, -0.05, 0, -90, 0, 0]}")
+    assert s.forearm.palm_pose == [0, -0.05, 0, -90, 0, 0]
+    with pytest.raises(UserError, match="forearm.palm_pose"):
+        load_scenario(data="forearm: {palm_pose: [0, 0, 0]}")
+    with pytest.raises(UserError, match="forearm.palm_pose"):
+        load_scenario(data="forearm: {palm_pose: [0, 0, 2, 0, 0, 0]}")
