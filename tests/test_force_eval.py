@@ -144,9 +144,10 @@ def test_load_study_from_saved_handover_file_and_folder(tmp_path):
     assert len(study.forces) == 16 and study.synthetic
     assert all(f.shape[1] == 18 for f in study.forces)
     assert len(force_pipeline.load_force_study(str(tmp_path), seed=0).forces) == 16
-    pos, nrm, center, mu = study.frames(0)  # hand pose for the epsilon check
+    pos, nrm, center, mu, on = study.frames(0)  # contacts of the hand closed onto the object
     assert pos.shape == nrm.shape == (18, 3) and center.shape == (3,) and mu > 0
     assert np.allclose(np.linalg.norm(nrm, axis=1), 1.0)
+    assert on.shape == (18,) and 2 <= on.sum() <= 18  # pads on the object carry the force
     empty = tmp_path / "empty"
     empty.mkdir()
     with pytest.raises(UserError, match="no handover force data"):

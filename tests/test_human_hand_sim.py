@@ -94,3 +94,27 @@ def test_bad_postures_and_objects_are_named():
         soft_synergy_grasp("tomato_soup_can", RigidTransform(), np.full(22, np.nan))
     with pytest.raises(ValueError, match="unknown object 'teapot'"):
         soft_synergy_grasp("teapot", RigidTransform(), np.zeros(22))
+
+
+def test_closing_until_contact_stops_every_finger_at_the_object():
+    """Thesis 4.3.4's "gradually closing the fingers until grasp contact": from a posture opened
+    past the object each finger closes onto a soup-can primitive and stops touching it."""
+    from pydrake.math import RigidTransform, RotationMatrix
+
+    from drake_prosthesis.datasets.grasp_synthesis import HANDOVER_TYPES, synthesize_grasp
+    from drake_prosthesis.datasets.study_objects import get_object as get_primitive
+    from drake_prosthesis.plant.human_closing import close_until_contact
+    from drake_prosthesis.plant.human_hand import HumanHand
+
+    can = get_primitive("tomato soup can")
+    res = synthesize_grasp(HANDOVER_TYPES["power small diameter"], can, HumanHand(0.19))
+    X_HO = RigidTransform(RotationMatrix(res.object_R), res.object_p)
+    c = close_until_contact(can, X_HO, res.posture, 0.19)
+    assert {"thumb", "index", "middle"} <= set(c.fingers_in_contact)
+    assert c.pad_on_object.sum() >= 4
+    # the contacts lie on the can's surface, normals into it
+    r = can.size_m[0] / 2
+    for p, n in zip(c.pad_points[c.pad_on_object], c.pad_normals[c.pad_on_object]):
+        p_O = X_HO.inverse() @ p
+        assert abs(np.hypot(p_O[0], p_O[1]) - r) < 1e-3 or abs(abs(p_O[2]) - can.size_m[1] / 2) < 1e-3
+        assert n @ (c.object_center - p) > 0

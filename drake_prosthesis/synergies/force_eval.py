@@ -157,7 +157,9 @@ def compare_epsilon(
     generated_final, demonstrated_final : (n, 18) N.
     grasp_types : (n,) labels.
     frames : ``frames(i) -> (pad_positions (18, 3), pad_normals (18, 3), center (3,) or None,
-        mu)`` for grasp ``i``, or ``None`` to leave grasp ``i`` out (no hand pose known).
+        mu)`` for grasp ``i``, or ``None`` to leave grasp ``i`` out (no hand pose known). A fifth
+        element, a (18,) bool mask of the pads that lie on the object, drops the force of the
+        others (a force pattern acts only where the hand touches the object).
     """
     g = check_forces(generated_final, "generated_final")
     d = check_forces(demonstrated_final, "demonstrated_final")
@@ -171,9 +173,10 @@ def compare_epsilon(
         fr = frames(i)
         if fr is None:
             continue
-        pos, nrm, center, mu = fr
-        eg[i] = final_force_epsilon(g[i], pos, nrm, mu, center, threshold_n)
-        ed[i] = final_force_epsilon(d[i], pos, nrm, mu, center, threshold_n)
+        pos, nrm, center, mu = fr[:4]
+        on = np.asarray(fr[4], bool) if len(fr) > 4 else np.ones(g.shape[1], bool)
+        eg[i] = final_force_epsilon(np.where(on, g[i], 0.0), pos, nrm, mu, center, threshold_n)
+        ed[i] = final_force_epsilon(np.where(on, d[i], 0.0), pos, nrm, mu, center, threshold_n)
     keep = np.isfinite(eg)
     if not keep.any():
         raise UserError("no grasp has a known hand pose for the epsilon check")

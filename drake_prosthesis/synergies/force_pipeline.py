@@ -85,12 +85,19 @@ def study_from_handover(data, synthetic: bool | None = None) -> ForceStudy:
 
 
 def _handover_frames(trials) -> Callable[[int], tuple | None]:
-    """Pad frames of each trial from the human hand model.
+    """Contact frames of each trial on the simulated human hand (thesis 4.3.4's evaluation).
 
-    Uses the trial's recorded posture and object pose when it carries them; otherwise the grasp
-    is re-synthesised from its type and object with the datasets' hand model.
+    The hand posture and the object's pose come from the trial when it carries them (``posture``
+    (22,), ``object_R`` (3, 3), ``object_position_m`` (3,), hand frame); otherwise the grasp is
+    synthesised from its type and object with the datasets' hand model. The fingers then close
+    gradually until they touch the object (``plant.human_closing.close_until_contact``);
+    the pads' nearest surface points and the surface normals there are the contacts, and the
+    pads off the object carry no force.
     """
-    from drake_prosthesis.plant import human_hand as hand_model
+    from pydrake.math import RigidTransform, RotationMatrix
+
+    from drake_prosthesis.datasets.study_objects import get_object
+    from drake_prosthesis.plant.human_closing import close_until_contact
 
     cache: dict[int, tuple] = {}
 
@@ -100,23 +107,25 @@ def _handover_frames(trials) -> Callable[[int], tuple | None]:
         tr = trials[i]
         hand_len = float(getattr(tr, "hand_length_m", 0.19) or 0.19)
         posture = getattr(tr, "posture", None)
-        center = getattr(tr, "object_position_m", None)
-        mu = getattr(tr, "friction", None)
-        if posture is None:
+        R, p = getattr(tr, "object_R", None), getattr(tr, "object_position_m", None)
+        try:
+            obj = get_object(_object_model_name(tr.object_name))
+        except (KeyError, ValueError, UserError):  # no model of this object: leave it out
+            cache[i] = None
+            return None
+        mu = getattr(tr, "friction", None) or obj.friction
+        if posture is None or R is None or p is None:
             from drake_prosthesis.datasets.grasp_synthesis import HANDOVER_TYPES, synthesize_grasp
-            from drake_prosthesis.datasets.study_objects import get_object
+            from drake_prosthesis.plant import human_hand as hand_model
 
-            try:
-                obj = get_object(_object_model_name(tr.object_name))
-                template = HANDOVER_TYPES[tr.grasp_type]
-            except (KeyError, ValueError):  # no model of this object or type: leave it out
+            if tr.grasp_type not in HANDOVER_TYPES:
                 cache[i] = None
                 return None
-            res = synthesize_grasp(template, obj, hand_model.HumanHand(hand_len))
-            posture, center, mu = res.posture, res.object_p, obj.friction
-        pos, nrm = hand_model.pad_frames(np.asarray(posture), hand_len)
-        cache[i] = (pos, nrm, None if center is None else np.asarray(center),
-                    0.6 if mu is None else float(mu))
+            res = synthesize_grasp(HANDOVER_TYPES[tr.grasp_type], obj, hand_model.HumanHand(hand_len))
+            posture, R, p = res.posture, res.object_R, res.object_p
+        c = close_until_contact(obj, RigidTransform(RotationMatrix(np.asarray(R)), np.asarray(p)),
+                                np.asarray(posture), hand_len)
+        cache[i] = (c.pad_points, c.pad_normals, c.object_center, float(mu), c.pad_on_object)
         return cache[i]
 
     return frames
