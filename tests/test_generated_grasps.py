@@ -141,3 +141,11 @@ def test_cli_registers_evaluate_generated_grasps():
     args = build_parser().parse_args(["evaluate", "generated-grasps", "--per-object", "2",
                                       "--objects", "apple", "--out", "x"])
     assert args.per_object == 2 and args.objects == ["apple"] and callable(args.func)
+
+
+def test_agreement_of_two_runs_counts_equal_scores():
+    a = [{"key": "k1", "score": 4}, {"key": "k2", "score": 0}, {"key": "k3", "score": 3}]
+    b = [{"key": "k1", "score": 4}, {"key": "k2", "score": 2}, {"key": "k9", "score": 1}]
+    g = gg.agreement(a, b)
+    assert g["n"] == 2 and g["same_score"] == 1 and g["lifted_same"] == 1
+    assert g["points_a"] == 4 and g["points_b"] == 6 and g["differ"] == [("k2", 0, 2)]

@@ -107,3 +107,36 @@ def test_scenario_palm_pose_is_checked():
         load_scenario(data="forearm: {palm_pose: [0, 0, 0]}")
     with pytest.raises(UserError, match="forearm.palm_pose"):
         load_scenario(data="forearm: {palm_pose: [0, 0, 2, 0, 0, 0]}")
+
+
+def test_sweep_rise_keeps_the_fingertips_out_of_the_table():
+    from pydrake.math import RotationMatrix
+
+    from drake_prosthesis.grasp_db.human_grasp_db import prosthesis_closing_paths
+
+    paths = prosthesis_closing_paths("female")
+    top = RigidTransform(RotationMatrix.MakeXRotation(math.pi), [0.0, 0.0, 0.03])  # palm down, 30 mm up
+    rise = gt.sweep_rise(top, 1.0, 1.0, paths, DIMS)
+    assert rise > 0.01
+    # risen by that much, the closing tips just touch the table: nothing left to rise
+    raised = RigidTransform(top.rotation(), [0.0, 0.0, 0.03 + rise])
+    assert gt.sweep_rise(raised, 1.0, 1.0, paths, DIMS) == pytest.approx(0.0, abs=1e-9)
+    side = RigidTransform(RotationMatrix.MakeXRotation(-math.pi / 2), [0.0, -0.05, 0.10])
+    assert gt.sweep_rise(side, 1.0, 1.0, paths, DIMS) == 0.0
+
+
+def test_scripted_forearm_rises_while_closing():
+    from drake_prosthesis.plant.forearm import scripted_forearm
+    from drake_prosthesis.plant.objects import get_object
+    from drake_prosthesis.simulation.scenario import ForearmScript, ObjectPlacement
+
+    spec = get_object("banana")
+    flat = scripted_forearm(ForearmScript(approach="top"), ObjectPlacement(name="banana"), spec, DIMS)
+    swept = scripted_forearm(ForearmScript(approach="top", close_rise=0.02), ObjectPlacement(name="banana"), spec, DIMS)
+    for plan in (flat, swept):
+        assert plan.phases["lift_start"] == pytest.approx(flat.phases["lift_start"])
+    z = lambda plan, t: plan.trajectory.value(t)[2, 0]
+    t0, t1 = flat.phases["reach_end"], flat.phases["lift_start"]
+    assert z(swept, t0) == pytest.approx(z(flat, t0), abs=1e-9)
+    assert z(swept, t1) - z(flat, t1) == pytest.approx(0.02, abs=1e-6)
+    assert z(swept, flat.phases["lift_end"]) - z(flat, flat.phases["lift_end"]) == pytest.approx(0.02, abs=1e-6)

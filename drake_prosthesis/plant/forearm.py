@@ -158,8 +158,9 @@ def scripted_forearm(script, placement, spec, dims, dt: float = 0.01) -> Forearm
     normal = X_WP.rotation().col(2)
     q_start = q_grasp.copy()
     q_start[:3] -= script.standoff * normal
+    rise = float(script.close_rise)
     q_lift = q_grasp.copy()
-    q_lift[2] += script.lift_height
+    q_lift[2] += rise + script.lift_height
     q_rot = q_lift.copy()
     # critical direction: a side grasp turns the palm down, a top grasp turns it sideways
     # (the same sense of roll for both).
@@ -186,7 +187,13 @@ def scripted_forearm(script, placement, spec, dims, dt: float = 0.01) -> Forearm
     phases["reach_start"] = t
     move(script.reach_duration, q_start, q_grasp)
     phases["reach_end"] = t
-    hold(script.close_duration, q_grasp)
+    if rise > 0.0:  # a sweep: the palm rises while the fingers close
+        q_close = q_grasp.copy()
+        q_close[2] += rise
+        move(script.close_duration, q_grasp, q_close)
+        q_grasp = q_close
+    else:
+        hold(script.close_duration, q_grasp)
     phases["lift_start"] = t
     move(script.lift_duration, q_grasp, q_lift)
     phases["lift_end"] = t

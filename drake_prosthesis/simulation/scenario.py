@@ -71,6 +71,10 @@ class ForearmScript:
     reach_duration: float = 1.5
     close_duration: float = 1.0
     """Wait at the grasp pose while the hand closes, s."""
+    close_rise: float = 0.0
+    """Rise of the palm (world z, m, minimum-jerk over ``close_duration``) while the hand closes:
+    a sweep, the fingertips sliding along the table instead of digging into it (e.g. a lying
+    handle taken from the top, ``study.grasp_transfer.sweep_rise``). The lift starts from there."""
     lift_height: float = 0.10
     lift_duration: float = 1.0
     hold_duration: float = 3.0
@@ -266,6 +270,7 @@ NUMERIC_RANGES: dict[str, tuple[float, float, str]] = {
     "forearm.start_delay": (0.0, 10.0, "s"),
     "forearm.reach_duration": (0.0, 10.0, "s"),
     "forearm.close_duration": (0.0, 10.0, "s"),
+    "forearm.close_rise": (0.0, 0.1, "m"),
     "forearm.lift_height": (0.0, 0.5, "m"),
     "forearm.lift_duration": (0.0, 10.0, "s"),
     "forearm.hold_duration": (0.0, 30.0, "s"),

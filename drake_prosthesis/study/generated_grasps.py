@@ -40,7 +40,7 @@ from drake_prosthesis.study.grasp_runs import (SIM_MODEL_OF, EvaluationObject, _
 __all__ = [
     "THESIS_5_2", "THESIS_FIG_3_11", "POWER_GRASP_TYPES", "SIM_MODEL_OF", "EvaluationObject",
     "GeneratedGraspConfig", "evaluation_objects", "hand_placement", "plan_grasps", "grasp_scenario",
-    "execute_grasp", "summarize", "run_evaluation",
+    "execute_grasp", "summarize", "run_evaluation", "agreement", "failure_cause",
 ]
 
 #: Thesis 5.2 (KIT Prosthetic Hand worn by the experimenter, one grasp per type and object).
@@ -264,6 +264,7 @@ def grasp_scenario(grasp: dict, config: GeneratedGraspConfig, place: dict | None
     s = Scenario()
     if place.get("palm_pose") is not None:
         s.forearm.palm_pose = [float(v) for v in place["palm_pose"]]
+        s.forearm.close_rise = min(float(place.get("close_rise_m") or 0.0), 0.1)
     s.object.name = grasp["model"]
     s.contact_mode = config.contact_mode
     s.time_step = config.time_step
@@ -483,7 +484,8 @@ def execute_grasp(grasp: dict, config: GeneratedGraspConfig) -> dict:
         grasp = {**grasp, **{k: transfer[k] for k in ("thumb_motor", "finger_motor", "thumb_target",
                                                        "finger_target")}}
         place = {"approach": "top" if transfer["human_palm_down"] > 0.5 else "side", "hand_yaw_deg": 0.0,
-                 "palm_pose": transfer["palm_pose"], "expected_failure": None,
+                 "palm_pose": transfer["palm_pose"], "close_rise_m": transfer["close_rise_m"],
+                 "expected_failure": None,
                  "rule": "the human hand's palm pose (grasp centre to grasp centre)"}
     else:
         place = hand_placement(grasp["model"], grasp["grasp_type"])
@@ -500,6 +502,7 @@ def execute_grasp(grasp: dict, config: GeneratedGraspConfig) -> dict:
         "hand_yaw_deg": scenario.forearm.hand_yaw_deg,
         "placement_rule": place["rule"],
         "palm_pose": scenario.forearm.palm_pose,
+        "close_rise_m": scenario.forearm.close_rise,
         "transfer": transfer,
         "expected_failure": place["expected_failure"],
         "score": int(rep["score"]),
@@ -523,6 +526,20 @@ def execute_grasp(grasp: dict, config: GeneratedGraspConfig) -> dict:
 # ----------------------------------------------------------------------------------------------
 # summary, table, plots
 # ----------------------------------------------------------------------------------------------
+def agreement(rows_a: list[dict], rows_b: list[dict]) -> dict:
+    """How far two runs of the same grasps agree (e.g. ``fast`` against ``fidelity``): grasps
+    scoring the same, points of each, and the grasps that differ (key, score a, score b)."""
+    b = {r["key"]: r for r in rows_b}
+    common = [r for r in rows_a if r["key"] in b]
+    differ = [(r["key"], int(r["score"]), int(b[r["key"]]["score"])) for r in common
+              if int(r["score"]) != int(b[r["key"]]["score"])]
+    return {"n": len(common), "same_score": len(common) - len(differ),
+            "points_a": int(sum(r["score"] for r in common)),
+            "points_b": int(sum(b[r["key"]]["score"] for r in common)),
+            "lifted_same": sum((r["score"] > 0) == (b[r["key"]]["score"] > 0) for r in common),
+            "differ": differ}
+
+
 def _success(rows: list[dict]) -> dict:
     pts = int(sum(r["score"] for r in rows))
     mx = 4 * len(rows)
@@ -556,6 +573,7 @@ def summarize(rows: list[dict], label: str) -> dict:
     objects = [{"grasp_type": v[0]["grasp_type"], "object": v[0]["object"], "model": v[0]["model"],
                 "objects_set": v[0]["objects_set"], "also_in_training": v[0]["also_in_training"],
                 "approach": v[0]["approach"], "hand_yaw_deg": v[0].get("hand_yaw_deg", 0.0),
+                "close_rise_m": v[0].get("close_rise_m") or 0.0,
                 "expected_failure": v[0].get("expected_failure"), **_success(v), "robust_epsilon": _eps_stats(v),
                 "failure_causes": [x.get("failure_cause") for x in v if x.get("failure_cause")],
                 "thumb_target": float(np.mean([x["thumb_target"] for x in v])),
@@ -609,8 +627,9 @@ def markdown_table(summary: dict) -> str:
         e = o["robust_epsilon"]
         s = o["objects_set"] + (" (also in training)" if o["also_in_training"] else "")
         yaw = o.get("hand_yaw_deg") or 0.0
+        sweep = f", sweep {1e3 * o['close_rise_m']:.0f} mm" if o.get("close_rise_m") else ""
         lines.append(f"| {_TYPE_LABEL[o['grasp_type']]} | {o['object']} | {s} | "
-                     f"{o['approach'] or '-'}{f' ({yaw:.0f} deg)' if yaw else ''} | "
+                     f"{o['approach'] or '-'}{f' ({yaw:.0f} deg)' if yaw else ''}{sweep} | "
                      f"{o['thumb_target']:.2f} / {o['finger_target']:.2f} | "
                      f"{o['points']}/{o['max_points']} | "
                      f"{'-' if not e['n'] else format(e['mean'], '.3f')} | "

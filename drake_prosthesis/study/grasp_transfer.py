@@ -367,6 +367,26 @@ def clear_prosthesis(model: str, X_OP, dims, across_axis_O=None, grasp_point_H=N
     return X_OP, max(float(d_obj), 0.0), up
 
 
+def sweep_rise(X_WP, thumb_target: float, finger_target: float, paths, dims, table_z: float = 0.0) -> float:
+    """How far the palm must rise while the hand closes so that no fingertip digs into the table:
+    a sweep, the tips sliding along the table top (m, >= 0).
+
+    The thumb and finger tips (the index, middle and thumb paths of the prosthesis closing in
+    free space, both motors advancing in proportion to their targets) are followed from open to
+    the targets; the rise is the deepest their spheres would reach below ``table_z`` (world
+    frame, palm at ``X_WP``). 0 where the tips stay above the table (side grasps)."""
+    s = np.linspace(0.0, 1.0, 101)
+    deepest = 0.0
+    for path, target, r in ((paths.middle_tip, finger_target, dims.finger_radius),
+                            (paths.index_tip, finger_target, dims.finger_radius),
+                            (paths.thumb_tip, thumb_target, dims.thumb_radius)):
+        c = s * float(target)
+        tips = np.column_stack([np.interp(c, paths.closure, path[:, k]) for k in range(3)])
+        z = np.array([(X_WP @ p)[2] for p in tips]) - r
+        deepest = max(deepest, float(table_z - z.min()))
+    return max(deepest, 0.0)
+
+
 # ----------------------------------------------------------------------------------------------
 # the whole transfer of one generated grasp
 # ----------------------------------------------------------------------------------------------
@@ -378,7 +398,7 @@ def transfer_grasp(grasp_type: str, demo_name: str, model: str, posture16, dims,
     Returns
     -------
     dict (JSON-ready) with palm_pose (prosthesis palm in the object frame: x y z m, roll pitch
-    yaw deg), thumb_motor / finger_motor (mapped closure), thumb_target / finger_target (with the
+    yaw deg), close_rise_m (:func:`sweep_rise`), thumb_motor / finger_motor (mapped closure), thumb_target / finger_target (with the
     soft-synergy margin), mapping, and the human grasp: human_X_OH (4x4), human_retreat_m,
     human_palm_down, human_fingers_in_contact, human_epsilon, human_grip_force_N,
     finger_tip_distance_m, thumb_tip_distance_m (nearest prosthesis path point to the human tip)
@@ -414,10 +434,17 @@ def transfer_grasp(grasp_type: str, demo_name: str, model: str, posture16, dims,
     else:
         thumb, fingers = posture_to_motor_targets(q16)
     m = soft_synergy_margin(dims)
+    t_target, f_target = min(1.0, thumb + m["thumb"]), min(1.0, fingers + m["fingers"])
+    from pydrake.math import RigidTransform
+
+    from drake_prosthesis.plant.objects import get_object
+
+    X_WO = RigidTransform([0.0, 0.0, get_object(model).height / 2])  # standing on the table top
+    rise = sweep_rise(X_WO @ X_OP, t_target, f_target, paths, dims)
     return {
-        "palm_pose": pose_to_list(X_OP), "mapping": mapping,
+        "palm_pose": pose_to_list(X_OP), "mapping": mapping, "close_rise_m": rise,
         "thumb_motor": float(thumb), "finger_motor": float(fingers),
-        "thumb_target": min(1.0, thumb + m["thumb"]), "finger_target": min(1.0, fingers + m["fingers"]),
+        "thumb_target": t_target, "finger_target": f_target,
         "closure_margin": {k: float(v) for k, v in m.items()},
         "human_X_OH": place.X_OH.GetAsMatrix4().tolist(), "human_retreat_m": place.retreat_m,
         "prosthesis_open_overlap_m": p_overlap, "prosthesis_shift_up_m": p_up,
