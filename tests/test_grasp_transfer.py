@@ -140,3 +140,21 @@ def test_scripted_forearm_rises_while_closing():
     assert z(swept, t0) == pytest.approx(z(flat, t0), abs=1e-9)
     assert z(swept, t1) - z(flat, t1) == pytest.approx(0.02, abs=1e-6)
     assert z(swept, flat.phases["lift_end"]) - z(flat, flat.phases["lift_end"]) == pytest.approx(0.02, abs=1e-6)
+
+
+def test_a_model_of_other_joints_and_a_posture_past_the_limits_are_named():
+    from types import SimpleNamespace
+
+    from drake_prosthesis.plant.human_hand import GLOVE_JOINTS_16
+    from drake_prosthesis.study.grasp_runs import check_model_joints
+
+    check_model_joints(SimpleNamespace(metadata_={"joint_names": list(GLOVE_JOINTS_16)}, n_features_in_=16))
+    with pytest.raises(UserError, match="other joints"):
+        check_model_joints(SimpleNamespace(metadata_={"joint_names": ["j%d" % k for k in range(16)]},
+                                           n_features_in_=16))
+    with pytest.raises(UserError, match="other joints"):
+        check_model_joints(SimpleNamespace(metadata_={}, n_features_in_=20))
+    q = np.zeros(16)
+    q[GLOVE_JOINTS_16.index("TMCP")] = 3.0
+    with pytest.raises(UserError, match="joint limits: TMCP"):
+        gt.transfer_grasp("cylindrical", "tomato soup can", "tomato_soup_can", q, DIMS)

@@ -34,7 +34,8 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from drake_prosthesis.errors import UserError
-from drake_prosthesis.study.grasp_runs import (SIM_MODEL_OF, EvaluationObject, _model_identity, check_run_config,
+from drake_prosthesis.study.grasp_runs import (SIM_MODEL_OF, EvaluationObject, _model_identity, check_model_joints,
+                                               check_run_config,
                                                evaluation_objects, run_resumable)
 
 __all__ = [
@@ -734,6 +735,7 @@ def run_evaluation(out_dir: str | Path, model_dir: str | Path | None = None,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     model = SynergyAutoencoder.load(model_dir) if model_dir else load_default_model()
+    check_model_joints(model)
     ident = _model_identity(model, Path(model_dir) if model_dir else None)
     trained_on = (getattr(model, "metadata_", {}) or {}).get("trained_on", "synthetic data")
     plan = plan_grasps(model, evaluation_objects(grasp_types, objects), config)

@@ -86,6 +86,19 @@ def evaluation_objects(grasp_types: Sequence[str] | None = None,
     return rows
 
 
+def check_model_joints(model) -> None:
+    """UserError unless the postural model decodes the 16 CyberGlove joints the hand models and the
+    motor mapping read (``plant.human_hand.GLOVE_JOINTS_16``)."""
+    from drake_prosthesis.plant.human_hand import GLOVE_JOINTS_16
+
+    names = list((getattr(model, "metadata_", {}) or {}).get("joint_names") or [])
+    n = getattr(model, "n_features_in_", len(GLOVE_JOINTS_16))
+    if (names and names != list(GLOVE_JOINTS_16)) or n != len(GLOVE_JOINTS_16):
+        shown = ", ".join(names[:4]) + (", ..." if len(names) > 4 else "") if names else f"{n} joints"
+        raise UserError(f"the postural model was trained on other joints ({shown}); the grasp evaluations "
+                        f"need the 16 glove joints {', '.join(GLOVE_JOINTS_16[:4])}, ...")
+
+
 def _model_identity(model, model_dir: Path | None) -> dict:
     meta = getattr(model, "metadata_", {}) or {}
     h = hashlib.sha256(json.dumps(meta, sort_keys=True, default=str).encode()).hexdigest()[:16]

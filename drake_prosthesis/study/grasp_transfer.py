@@ -45,6 +45,9 @@ MAX_RETREAT_M = 0.06
 #: Candidate turns about a symmetry axis of the object's primitive, rad.
 _TURNS = np.radians(np.arange(0.0, 360.0, 10.0))
 MAPPINGS = ("fingertip", "joint_average")
+#: A generated posture up to this far past a joint limit is clipped to it (the shipped decoder's
+#: postures reach 0.04 rad past the little finger's MCP and CMC limits); further is an error, rad.
+LIMIT_TOLERANCE_RAD = 0.1
 
 
 def prosthesis_palm_pose(X_OH, c_H: np.ndarray, g_P: np.ndarray):
@@ -416,8 +419,16 @@ def transfer_grasp(grasp_type: str, demo_name: str, model: str, posture16, dims,
     if q16.shape != (len(GLOVE_JOINTS_16),) or not np.all(np.isfinite(q16)):
         raise UserError(f"posture16: expected {len(GLOVE_JOINTS_16)} finite glove angles, got shape {q16.shape}")
     L = dims.hand_length
-    place = human_hand_placement(grasp_type, demo_name, model, L)
+    from drake_prosthesis.plant.human_hand import HUMAN_FROM_GLOVE, HUMAN_JOINTS_22, LOWER_22, UPPER_22
+
+    raw = q16 @ HUMAN_FROM_GLOVE.T  # before human_from_glove clips it to the limits
+    out = np.maximum(LOWER_22 - raw, raw - UPPER_22)
+    if out.max() > LIMIT_TOLERANCE_RAD:
+        j = int(np.argmax(out))
+        raise UserError(f"posture outside the joint limits: {HUMAN_JOINTS_22[j]} {raw[j]:.3f} rad, limits "
+                        f"[{LOWER_22[j]:.3f}, {UPPER_22[j]:.3f}]")
     q22 = human_from_glove(q16)
+    place = human_hand_placement(grasp_type, demo_name, model, L)
     g = soft_synergy_grasp(model, place.X_OH, soft_reference(q22), L, time_step=time_step,
                            start_posture=place.preshape, table=True)
     tips = HumanHand(L).fingertips(g.posture)

@@ -304,7 +304,8 @@ def run_human_evaluation(out_dir: str | Path, model_dir: str | Path | None = Non
     Writes ``grasps.jsonl`` (a rerun with the same configuration skips the finished grasps),
     ``human_epsilon.json`` / ``.md`` and ``human_epsilon.png`` (cf. Fig. 3.11). Returns the summary.
     """
-    from drake_prosthesis.study.grasp_runs import (_model_identity, check_run_config, evaluation_objects,
+    from drake_prosthesis.study.grasp_runs import (_model_identity, check_model_joints, check_run_config,
+                                                   evaluation_objects,
                                                    run_resumable)
     from drake_prosthesis.synergies.postural import MMM_HAND_LENGTH_M, SynergyAutoencoder, load_default_model
 
@@ -312,6 +313,7 @@ def run_human_evaluation(out_dir: str | Path, model_dir: str | Path | None = Non
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     model = SynergyAutoencoder.load(model_dir) if model_dir else load_default_model()
+    check_model_joints(model)
     ident = _model_identity(model, Path(model_dir) if model_dir else None)
     plan = plan_human_grasps(model, evaluation_objects(grasp_types, objects), config, MMM_HAND_LENGTH_M)
     check_run_config(out, {"config": dataclasses.asdict(config), "model": ident, "overshoot_rad": OVERSHOOT_RAD})
