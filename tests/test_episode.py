@@ -52,6 +52,10 @@ def test_sac_side_grasp_of_the_can_succeeds_with_exactly_two_emg_commands(sac_ru
     assert t_close < r["grasp_time_s"] < r["sim_time_s"]
     assert r["integrated_emg_mVs"] > 0
     assert r["wall_time_s"] > 0 and r["synthetic"] is True
+    # grasp quality in the episode: force closure while holding, robust epsilon at the hold's end
+    assert r["epsilon_holding"] > 0 and 0 < r["robust_epsilon"] <= 1
+    assert trial["epsilon"]["robust_at_hold_end"]["n_contacts"] >= 2
+    assert trial["max_contact_force_N"]["thumb"] > 1 and sum(trial["max_contact_force_N"].values()) > 5
 
 
 def test_episode_report_is_json_and_written_by_simulate(sac_run, tmp_path):

@@ -35,6 +35,7 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
 from drake_prosthesis.errors import UserError
 from drake_prosthesis.metrics.assessment import assess_grasp
+from drake_prosthesis.simulation.grasp_metrics import add_grasp_monitors, quality_summary, robust_epsilon_at_state
 from drake_prosthesis.plant.forearm import mount_positions, palm_grasp_pose
 from drake_prosthesis.plant.objects import get_object
 from drake_prosthesis.simulation.common import RunResult, advance, relative_poses, set_station_state
@@ -254,6 +255,7 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
     loggers["emg_envelope"] = LogVectorOutput(dec.GetOutputPort("envelope_normalized"), b, 0.01)
     loggers["emg_faults"] = LogVectorOutput(dec.GetOutputPort("fault_flags"), b, 0.01)
     loggers["imu"] = LogVectorOutput(sensor.GetOutputPort("measurement"), b, 0.01)
+    add_grasp_monitors(b, station, st, scenario.outputs.quality_rate, loggers)  # epsilon, forces per digit
     diagram = b.Build()
     diagram.set_name(f"episode_{ep.scheme}_{name}_{ep.approach}")
     return EpisodeDiagram(diagram, station, user, ctrl, dec, loggers, grasp_q, start_q, classes)
@@ -298,6 +300,12 @@ def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bo
     phases = {"lift_start": acts.get("move:lift", end), "hold_end": acts.get("move:rotate", end),
               "rotate_start": acts.get("move:rotate", end), "end": acts.get("done", end)}
     assessment = assess_grasp(times, X_PO, z, phases, scenario.forearm.lift_height)
+    quality = quality_summary(logs, phases["lift_start"], phases["hold_end"])
+    if assessment.grasped_and_lifted:  # lifted: robust epsilon of the contacts at the end of the first hold
+        k = max(int(np.searchsorted(times, phases["hold_end"], side="right")) - 1, 0)
+        rng = np.random.default_rng([int(scenario.seed), attempt, 31])
+        quality["epsilon"]["robust_at_hold_end"] = robust_epsilon_at_state(
+            ed.station, logs["state"].data()[:, k], rng)
     dc = ed.decoder.GetMyContextFromRoot(sim.get_context())
     counts = ed.decoder.GetOutputPort("command_counts").Eval(dc)
     iemg = ed.decoder.GetOutputPort("integrated_emg").Eval(dc)
@@ -316,6 +324,8 @@ def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bo
         "integrated_emg_mVs": float(np.sum(iemg) * 1e3),
         "integrated_emg_per_channel_mVs": [float(v * 1e3) for v in iemg],
         "timed_out": timed_out,
+        "epsilon": quality["epsilon"],
+        "max_contact_force_N": quality["max_contact_force_N"],
         "user_actions_s": acts,
         "sim_time_s": float(sim.get_context().get_time()),
         "wall_time_s": float(time.perf_counter() - wall0),
@@ -397,6 +407,11 @@ def episode_report(scenario: Scenario, meshcat=None, progress: bool = False) -> 
         "emg_commands": int(sum(r["emg_commands"] for r in trials)),
         "emg_commands_successful_attempt": ok[0]["emg_commands"] if ok else None,
         "integrated_emg_mVs": float(sum(r["integrated_emg_mVs"] for r in trials)),
+        # grasp quality of the last trial: epsilon while holding (mean, lift to the end of the hold)
+        # and the robust epsilon at the end of the hold (None when the object was not lifted)
+        "epsilon_holding": trials[-1]["epsilon"]["mean_while_holding"],
+        "robust_epsilon": (trials[-1]["epsilon"].get("robust_at_hold_end") or {}).get("robust_mean"),
+        "max_contact_force_N": trials[-1]["max_contact_force_N"],
         "sim_time_s": float(sum(r["sim_time_s"] for r in trials)),
         "wall_time_s": float(time.perf_counter() - wall0),
         "real_time_factor": float(sum(r["sim_time_s"] for r in trials) / (time.perf_counter() - wall0)),

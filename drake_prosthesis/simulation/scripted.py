@@ -16,19 +16,18 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from drake_prosthesis.metrics.assessment import assess_grasp
 from drake_prosthesis.plant.forearm import ForearmPlan, scripted_forearm
-from drake_prosthesis.plant.objects import combined_friction_with_object, get_object
-from drake_prosthesis.plant.prosthesis_hand import ContactMaterial
+from drake_prosthesis.plant.objects import get_object
 from drake_prosthesis.simulation.common import RunResult, advance, relative_poses, set_station_state
+from drake_prosthesis.simulation.grasp_metrics import add_grasp_monitors, pad_friction, quality_summary
 from drake_prosthesis.simulation.scenario import Scenario, scenario_to_dict
 from drake_prosthesis.simulation.station import Station, build_station
-from drake_prosthesis.systems.contact_monitor import DIGIT_NAMES, ContactForceMonitor
-from drake_prosthesis.systems.grasp_quality import GraspQuality, GraspQualityParams
+from drake_prosthesis.systems.contact_monitor import DIGIT_NAMES
 from drake_prosthesis.systems.transmission import MOTOR_NAMES
 
 
 def combined_friction() -> float:
     """Drake's combination 2 mu1 mu2 / (mu1 + mu2) of pad and object static friction."""
-    return combined_friction_with_object(ContactMaterial().static_friction)
+    return pad_friction()
 
 
 @dataclass
@@ -81,19 +80,7 @@ def build_scripted_diagram(scenario: Scenario, meshcat=None, controller: str = "
         "command": LogVectorOutput(hs.get_output_port(), b, period),
     }
     if monitors:
-        qperiod = 1.0 / scenario.outputs.quality_rate
-        plant = station.plant
-        mon = b.AddSystem(ContactForceMonitor(plant, station.hand, station.object_body, period=qperiod))
-        b.Connect(s.GetOutputPort("contact_results"), mon.contact_port)
-        gq = b.AddSystem(GraspQuality(
-            plant, station.object_body, station.hand,
-            GraspQualityParams(rate_hz=scenario.outputs.quality_rate,
-                               friction_coefficient=combined_friction()),
-        ))
-        b.Connect(s.GetOutputPort("contact_results"), gq.get_input_port(0))
-        b.Connect(s.GetOutputPort("body_poses"), gq.get_input_port(1))
-        loggers["forces"] = LogVectorOutput(mon.get_output_port(0), b, qperiod)
-        loggers["epsilon"] = LogVectorOutput(gq.GetOutputPort("epsilon"), b, qperiod)
+        add_grasp_monitors(b, station, s, scenario.outputs.quality_rate, loggers)
     diagram = b.Build()
     diagram.set_name("scripted_grasp")
     return ScriptedDiagram(diagram, station, plan, loggers, cmd)
@@ -122,22 +109,13 @@ def run_scripted(scenario: Scenario, meshcat=None, progress: bool = True, contro
     times = logs["state"].sample_times()
     X_PO, z = relative_poses(sd.station, states)
     result = assess_grasp(times, X_PO, z, sd.plan.phases, scenario.forearm.lift_height)
-    forces = logs["forces"].data() if "forces" in logs else np.zeros((len(DIGIT_NAMES), 0))
-    eps = logs["epsilon"].data().ravel() if "epsilon" in logs else np.zeros(0)
-    eps_t = logs["epsilon"].sample_times() if "epsilon" in logs else np.zeros(0)
-    hold = (eps_t >= sd.plan.phases["lift_start"]) & (eps_t <= sd.plan.phases["hold_end"])
+    quality = quality_summary(logs, sd.plan.phases["lift_start"], sd.plan.phases["hold_end"])
     report = {
         "scenario": scenario_to_dict(scenario),
         "assessment": result.to_dict(),
         "score": result.score,
-        "epsilon": {
-            "friction_coefficient": combined_friction(),
-            "mean_while_holding": float(eps[hold].mean()) if hold.any() else 0.0,
-            "max": float(eps.max()) if eps.size else 0.0,
-            "final": float(eps[-1]) if eps.size else 0.0,
-        },
-        "max_contact_force_N": {n: float(forces[i].max()) if forces.size else 0.0
-                                for i, n in enumerate(DIGIT_NAMES)},
+        "epsilon": quality["epsilon"],
+        "max_contact_force_N": quality["max_contact_force_N"],
         "object_slip": {
             "lifting_m": result.slip_lifting_m, "lifting_deg": result.slip_lifting_deg,
             "rotating_m": result.slip_rotating_m, "rotating_deg": result.slip_rotating_deg,

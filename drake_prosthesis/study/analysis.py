@@ -128,6 +128,8 @@ def analyze(rows: list[dict], schemes: list[str] | None = None) -> dict:
              "grasp_time_s": _quartiles(r.get("grasp_time_s") for r in ok)}
         for key in ("score", "emg_commands", "integrated_emg_mVs", "workload_proxy", "sim_time_s"):
             d[key] = _quartiles(r.get(key) for r in rs)
+        for key in ("epsilon_holding", "robust_epsilon"):  # grasp quality of the lifted grasps
+            d[key] = _quartiles(r.get(key) for r in ok)
         per_scheme[s] = d
     attempts = defaultdict(dict)
     for key in sorted({(r["object"], r["approach"]) for r in rows}):

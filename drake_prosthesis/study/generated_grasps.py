@@ -34,6 +34,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from drake_prosthesis.errors import UserError
+from drake_prosthesis.simulation.grasp_metrics import contact_bodies, robust_epsilon_at_state
 from drake_prosthesis.study.grasp_runs import (SIM_MODEL_OF, EvaluationObject, _model_identity, check_model_joints,
                                                check_run_config,
                                                evaluation_objects, run_resumable)
@@ -290,110 +291,6 @@ def grasp_scenario(grasp: dict, config: GeneratedGraspConfig, place: dict | None
 # ----------------------------------------------------------------------------------------------
 # contacts and robust epsilon at the end of the first hold
 # ----------------------------------------------------------------------------------------------
-def _hand_and_object_geometries(plant, station) -> tuple[set, set]:
-    obj = set(plant.GetCollisionGeometriesForBody(station.object_body))
-    hand = set()
-    for bi in plant.GetBodyIndices(station.hand):
-        hand |= set(plant.GetCollisionGeometriesForBody(plant.get_body(bi)))
-    return hand, obj
-
-
-def contacts_from_state(station, state: np.ndarray):
-    """Hand-object contacts of a plant state, from the geometry (point-pair penetrations).
-
-    Parameters
-    ----------
-    station : the run's :class:`~drake_prosthesis.simulation.station.Station`
-    state : plant positions and velocities, shape (nq + nv,)
-
-    Returns
-    -------
-    points : (N, 3) contact points relative to the object's centre of mass, object frame, m
-    normals : (N, 3) unit normals into the object, object frame
-    pivot : (3,) the palm's ``grasp_center`` in the same frame (centre of the hand perturbations)
-    project : callable (points, normals) -> (points, normals) onto the object's surface
-    """
-    plant = station.plant
-    ctx = station.diagram.CreateDefaultContext()
-    pc = station.diagram.GetMutableSubsystemContext(plant, ctx)
-    plant.SetPositionsAndVelocities(pc, np.asarray(state, dtype=float))
-    qo = plant.get_geometry_query_input_port().Eval(pc)
-    hand, obj = _hand_and_object_geometries(plant, station)
-    body = station.object_body
-    X_WO = plant.EvalBodyPoseInWorld(pc, body)
-    com = np.asarray(body.CalcCenterOfMassInBodyFrame(pc), dtype=float)
-    R_OW = X_WO.rotation().inverse().matrix()
-    p_WOcm = X_WO.multiply(com)
-
-    pts, nrm = [], []
-    for pp in qo.ComputePointPairPenetration():
-        if pp.id_A in obj and pp.id_B in hand:
-            n = np.asarray(pp.nhat_BA_W)  # from B into A, the object
-        elif pp.id_B in obj and pp.id_A in hand:
-            n = -np.asarray(pp.nhat_BA_W)
-        else:
-            continue
-        pts.append(0.5 * (np.asarray(pp.p_WCa) + np.asarray(pp.p_WCb)))
-        nrm.append(n)
-    points = (np.asarray(pts).reshape(-1, 3) - p_WOcm) @ R_OW.T
-    normals = np.asarray(nrm).reshape(-1, 3) @ R_OW.T
-    try:
-        frame = plant.GetFrameByName("grasp_center", station.hand)
-        p_W = frame.CalcPoseInWorld(pc).translation()
-        pivot = R_OW @ (p_W - p_WOcm)
-    except RuntimeError:
-        pivot = points.mean(axis=0) if len(points) else np.zeros(3)
-
-    R_WO = X_WO.rotation().matrix()
-
-    def project(p_O: np.ndarray, n_O: np.ndarray):
-        """Nearest points of the object's surface and its inward normals there (soft synergy:
-        the fingers close onto the object wherever the perturbed hand puts them)."""
-        out_p, out_n = np.empty_like(p_O), np.empty_like(n_O)
-        for k, p in enumerate(p_O):
-            p_W = p_WOcm + R_WO @ p
-            best = None
-            for sd in qo.ComputeSignedDistanceToPoint(p_W, 0.2):
-                if sd.id_G in obj and (best is None or sd.distance < best.distance):
-                    best = sd
-            if best is None or not np.all(np.isfinite(best.grad_W)) \
-                    or np.linalg.norm(best.grad_W) < 1e-9:
-                out_p[k], out_n[k] = p, n_O[k]
-                continue
-            p_WN = qo.GetPoseInWorld(best.id_G).multiply(best.p_GN)
-            g = np.asarray(best.grad_W) / np.linalg.norm(best.grad_W)
-            out_p[k] = R_OW @ (p_WN - p_WOcm)
-            out_n[k] = -(R_OW @ g)
-        return out_p, out_n
-
-    return points, normals, pivot, project
-
-
-def contact_bodies(station, state: np.ndarray) -> dict[str, list[str]]:
-    """Hand links touching the object and the table in a plant state (point-pair penetrations):
-    ``{"object": [...], "table": [...]}``; ``object_table`` is True if the object rests on the table."""
-    plant = station.plant
-    ctx = station.diagram.CreateDefaultContext()
-    pc = station.diagram.GetMutableSubsystemContext(plant, ctx)
-    plant.SetPositionsAndVelocities(pc, np.asarray(state, dtype=float))
-    qo = plant.get_geometry_query_input_port().Eval(pc)
-    hand, obj = _hand_and_object_geometries(plant, station)
-    inspector = qo.inspector()
-    out = {"object": set(), "table": set(), "object_table": False}
-    for pp in qo.ComputePointPairPenetration():
-        a, b = pp.id_A, pp.id_B
-        if a in hand or b in hand:
-            h, other = (a, b) if a in hand else (b, a)
-            name = plant.GetBodyFromFrameId(inspector.GetFrameId(h)).name()
-            if other in obj:
-                out["object"].add(name)
-            elif other not in hand:
-                out["table"].add(name)
-        elif (a in obj) != (b in obj):
-            out["object_table"] = True
-    return {"object": sorted(out["object"]), "table": sorted(out["table"]), "object_table": out["object_table"]}
-
-
 def failure_cause(result, row: dict) -> str | None:
     """Why a grasp lost points, traced from the logged states: None for 4 points.
 
@@ -446,25 +343,11 @@ def failure_cause(result, row: dict) -> str | None:
 
 
 def robust_epsilon_at(station, state: np.ndarray, config: GeneratedGraspConfig, rng) -> dict:
-    """Nominal and robust epsilon (thesis 3.1.4) of the contacts of a plant state."""
-    from drake_prosthesis.metrics.epsilon import robust_epsilon
-    from drake_prosthesis.simulation.scripted import combined_friction
-
-    mu = combined_friction()
-    points, normals, pivot, project = contacts_from_state(station, state)
-    out = {"n_contacts": int(len(points)), "friction_coefficient": mu}
-    if len(points) < 2:
-        out.update(nominal=0.0, robust_mean=0.0, robust_std=0.0)
-        return out
-    kw = dict(n_samples=int(config.n_perturbations), max_translation=config.max_translation_m,
-              max_rotation=math.radians(config.max_rotation_deg), pivot=pivot, rng=rng)
-    try:
-        r, extra = robust_epsilon(points, normals, mu, project=project, **kw), {}
-    except RuntimeError:  # a shape without signed distance: perturb without re-closing
-        r = robust_epsilon(points, normals, mu, **kw)
-        extra = {"note": "contacts not projected onto the surface"}
-    out.update(nominal=r.nominal, robust_mean=r.mean, robust_std=r.std, **extra)
-    return out
+    """Nominal and robust epsilon (thesis 3.1.4) of the contacts of a plant state, with the
+    evaluation's perturbations (:func:`simulation.grasp_metrics.robust_epsilon_at_state`)."""
+    return robust_epsilon_at_state(station, state, rng, n_samples=int(config.n_perturbations),
+                                   max_translation_m=config.max_translation_m,
+                                   max_rotation_deg=config.max_rotation_deg)
 
 
 def execute_grasp(grasp: dict, config: GeneratedGraspConfig) -> dict:

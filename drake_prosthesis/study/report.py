@@ -22,7 +22,7 @@ from drake_prosthesis.study.runner import rows_from_records
 _COLORS = {"csc": "#d95f02", "sac": "#1b9e77", "sap": "#7570b3"}
 _CSV_KEYS = ("episode_id", "subject", "scheme", "object", "approach", "block", "trial", "seed",
              "success", "score", "attempts", "grasp_time_s", "emg_commands", "integrated_emg_mVs",
-             "workload_proxy", "sim_time_s")
+             "workload_proxy", "epsilon_holding", "robust_epsilon", "sim_time_s")
 
 
 def _values(rows, scheme, key, only_success=False):
@@ -162,6 +162,8 @@ def render_markdown(summary: dict, study: dict, figures: list[Path], skipped_lin
     L.append("| EMG commands per grasp | " + " | ".join(_q(ps[s]["emg_commands"], 1) for s in schemes) + " |")
     L.append("| integrated EMG per grasp [mV s] | " + " | ".join(_q(ps[s]["integrated_emg_mVs"], 3) for s in schemes) + " |")
     L.append("| workload proxy (100 = CSC's median commands and iEMG; not NASA-TLX) | " + " | ".join(_q(ps[s]["workload_proxy"], 1) for s in schemes) + " |")
+    L.append("| epsilon while holding, successful grasps | " + " | ".join(_q(ps[s].get("epsilon_holding"), 3) for s in schemes) + " |")
+    L.append("| robust epsilon at the end of the hold (50 perturbed poses) | " + " | ".join(_q(ps[s].get("robust_epsilon"), 3) for s in schemes) + " |")
     L.append("| episodes (successful) | " + " | ".join(f"{ps[s]['episodes']} ({ps[s]['successes']})" for s in schemes) + " |")
     L.append("")
     L.append("## Beside the thesis (5.4.2)")
