@@ -395,9 +395,14 @@ def test_real_episodes_study_end_to_end(tmp_path):
     assert {r["scheme"] for r in rows} == {"csc", "sac", "sap"}
     for r in rows:
         assert 1 <= r["attempts"] <= 2 and r["emg_commands"] >= 1 and r["integrated_emg_mVs"] > 0
+        if r["success"]:  # grasp quality per episode, per scheme in the table
+            assert r["epsilon_holding"] > 0 and r["robust_epsilon"] > 0
     from drake_prosthesis.study.report import write_report
 
-    assert "SAC simulated" in write_report(tmp_path).read_text()
+    md = write_report(tmp_path).read_text()
+    assert "SAC simulated" in md
+    eps_row = next(line for line in md.splitlines() if line.startswith("| epsilon while holding"))
+    assert eps_row.count(" - ") == 0  # every scheme has a value
 
 
 def test_out_of_range_episode_option_is_refused_at_plan_time_and_writes_nothing(tmp_path):

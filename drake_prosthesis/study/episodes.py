@@ -10,7 +10,8 @@ from __future__ import annotations
 from drake_prosthesis.errors import UserError
 
 METRIC_KEYS = ("success", "score", "attempts", "grasp_time_s", "emg_commands",
-               "integrated_emg_mVs", "sim_time_s", "wall_time_s")
+               "integrated_emg_mVs", "epsilon_holding", "robust_epsilon", "max_contact_force_N",
+               "sim_time_s", "wall_time_s")
 """What every episode function returns (the analysis reads these)."""
 
 
