@@ -17,3 +17,8 @@ APPROACHES = ("top", "side")
 
 CONTACT_MODES = ("fast", "fidelity")
 """``fast``: point contact, 2 ms steps; ``fidelity``: hydroelastic hand pads, 1 ms steps."""
+
+RECOGNIZERS = ("confusion", "cnn")
+"""Object recognizers of a closed-loop episode: ``confusion``, a model answering with the shipped
+palm CNN's measured held-out confusion matrix (or a given accuracy); ``cnn``, the shipped network
+on the palm camera's rendered colour image."""

@@ -178,3 +178,19 @@ def test_a_dropped_object_takes_the_controller_out_of_holding():
     c = out["controller"]
     assert c["object_lost_at_s"] is not None and c["message"] == "OBJECT_LOST"
     assert "HOLDING" in c["state_durations_s"] and c["final_state"] in ("OPENING", "IDLE")
+
+
+def test_sac_episode_with_the_cnn_in_the_loop_succeeds():
+    """The shipped CNN classifies the palm camera's rendered image inside the closed loop."""
+    scenario = load_scenario(data=SAC_SCENARIO.replace("  max_attempts: 1\n", "  max_attempts: 1\n  recognizer: cnn\n"))
+    assert scenario.episode.recognizer == "cnn"
+    r, _ = run_attempt(scenario)
+    assert r["success"], r["assessment"]
+    assert r["controller"]["executed_object"] == "tomato_soup_can"
+
+
+def test_unknown_recognizer_and_accuracy_for_the_cnn_are_named():
+    with pytest.raises(UserError, match="episode.recognizer"):
+        load_scenario(data="episode: {recognizer: resnet}")
+    with pytest.raises(UserError, match="applies to the confusion recognizer only"):
+        load_scenario(data="episode: {recognizer: cnn, recognizer_accuracy: 0.9}")

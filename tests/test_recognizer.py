@@ -107,3 +107,20 @@ def test_camera_captures_on_request_and_recognizer_reports_after_latency():
     assert rec.GetOutputPort("object_class").Eval(rec_ctx)[0] == DEFAULT_CLASSES.index("wood_block")
     image = cam.GetOutputPort("color_image").Eval(cam_ctx).data
     assert image.shape[:2] == (64, 64) and image[:, :, :3].std() > 5   # a real render, not blank
+
+
+def test_measured_confusion_is_the_shipped_cnns_held_out_matrix():
+    import json
+
+    from drake_prosthesis.systems.recognizer import measured_confusion, shipped_weights_path
+
+    meta = json.loads(shipped_weights_path().with_suffix(".json").read_text())
+    C = measured_confusion(DEFAULT_CLASSES)
+    assert np.allclose(C.sum(axis=1), 1.0)
+    counts = np.asarray(meta["held_out_confusion"], float)
+    assert np.trace(counts) / counts.sum() == pytest.approx(meta["held_out_accuracy"])  # the same renders
+    assert np.isclose(np.mean(np.diag(C)), meta["held_out_accuracy"])
+    # an object the CNN was not trained on: its mean accuracy, errors spread evenly
+    C13 = measured_confusion(list(DEFAULT_CLASSES) + ["pear"])
+    assert C13.shape == (13, 13) and C13[12, 12] == pytest.approx(meta["held_out_accuracy"])
+    assert np.allclose(C13[:12, :12], C)

@@ -43,7 +43,8 @@ from drake_prosthesis.simulation.scenario import EpisodeConfig, EpisodeSpec, Sce
 from drake_prosthesis.simulation.station import Station, build_station
 from drake_prosthesis.systems import camera, distance, emg, imu
 from drake_prosthesis.systems.display import HandState
-from drake_prosthesis.systems.recognizer import DEFAULT_CLASSES, ConfusionMatrixRecognizer, RecognizerParams
+from drake_prosthesis.systems.recognizer import (DEFAULT_CLASSES, CnnRecognizer, ConfusionMatrixRecognizer, PalmCnnModel,
+                                                RecognizerParams, measured_confusion)
 from drake_prosthesis.systems.semi_autonomous import SacMessage, SemiAutonomousController, SemiAutonomousParams
 from drake_prosthesis.systems.sequential_control import SequentialControlParams, SequentialController
 from drake_prosthesis.systems.trajectory_source import SynergyTrajectorySource
@@ -157,6 +158,18 @@ def _add_forearm_roll_estimate(b: DiagramBuilder, scenario: Scenario, station: S
     return sensor, est, ges
 
 
+def _recognizer(ep, classes: list[str], labels: dict, seed: int):
+    """The episode's object recognizer (``episode.recognizer``)."""
+    if ep.recognizer == "cnn":
+        model = PalmCnnModel.load()
+        if list(classes[:len(model.class_names)]) != list(model.class_names):
+            raise UserError(f"the palm CNN's weights name the classes {', '.join(model.class_names)}; the "
+                            f"controller needs {', '.join(classes)}")
+        return CnnRecognizer(model, params=RecognizerParams())
+    confusion = measured_confusion(classes) if ep.recognizer_accuracy is None else ep.recognizer_accuracy
+    return ConfusionMatrixRecognizer(classes, labels, confusion=confusion, params=RecognizerParams(), seed=seed)
+
+
 def _add_semi_autonomous(b: DiagramBuilder, scenario: Scenario, station: Station, st, est, ges,
                          classes: list[str], grasp_db, object_db, seed: int, loggers: dict):
     """SAC / SAP: distance sensor, palm camera, recognizer, controller and synergy trajectories;
@@ -169,8 +182,7 @@ def _add_semi_autonomous(b: DiagramBuilder, scenario: Scenario, station: Station
     cam = camera.add_palm_camera(b, plant, station.scene_graph, plant.GetFrameByName("palm_camera", hand),
                                  query_port=query)
     labels = {k: name for k in camera.object_labels(plant, {name: station.object_instance})}
-    rec = b.AddNamedSystem("recognizer", ConfusionMatrixRecognizer(
-        classes, labels, confusion=ep.recognizer_accuracy, params=RecognizerParams(), seed=seed))
+    rec = b.AddNamedSystem("recognizer", _recognizer(ep, classes, labels, seed))
     for port in ("color_image", "label_image", "capture_count"):
         b.Connect(cam.GetOutputPort(port), rec.GetInputPort(port))
     pdb = prosthesis_grasp_database(grasp_db, ep.top_wrist_gain, ep.side_wrist_gain)

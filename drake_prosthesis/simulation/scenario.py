@@ -15,7 +15,7 @@ from typing import Optional
 
 from drake_prosthesis.errors import UserError
 from drake_prosthesis.yaml_schema import check_against_schema
-from drake_prosthesis.vocabulary import APPROACHES, CONTACT_MODES, SCHEMES
+from drake_prosthesis.vocabulary import APPROACHES, CONTACT_MODES, RECOGNIZERS, SCHEMES
 
 VALIDATED_STEPS_S = {"fast": (0.0005, 0.002), "fidelity": (0.001, 0.002)}
 """Plant steps (s, inclusive) over which the step-convergence criteria were shown for the
@@ -133,8 +133,13 @@ class EpisodeConfig:
     subject_distribution: dict[str, list[float]] = field(default_factory=dict)
     """sampled subjects: population overrides, ``parameter: [median, log-normal sigma]`` of
     ``virtual_user.SubjectDistribution`` (e.g. ``reaction_time_s: [0.5, 0.2]``)."""
-    recognizer_accuracy: float = 1.0
-    """Probability that the recognizer names the right object (confusion-matrix model)."""
+    recognizer: str = "confusion"
+    """confusion: a model of the palm CNN that answers with its measured held-out confusion
+    matrix (shipped with the weights), or with ``recognizer_accuracy``; cnn: the shipped CNN on
+    the palm camera's rendered colour image, in the loop."""
+    recognizer_accuracy: Optional[float] = None
+    """confusion recognizer only: the probability of the right answer, errors spread evenly
+    (1.0: the thesis' "ideal object information"); None: the CNN's measured confusion."""
     distance_threshold_m: float = 0.04
     """SAC: the palm distance below which closing starts, m."""
     max_attempts: int = 2
@@ -373,6 +378,10 @@ def _validate_episode(e: EpisodeConfig) -> None:
         raise UserError(f"episode.scheme: must be one of {SCHEMES}, got {e.scheme!r}")
     if e.approach not in APPROACHES:
         raise UserError(f"episode.approach: must be one of {APPROACHES}, got {e.approach!r}")
+    if e.recognizer not in RECOGNIZERS:
+        raise UserError(f"episode.recognizer: must be one of {RECOGNIZERS}, got {e.recognizer!r}")
+    if e.recognizer == "cnn" and e.recognizer_accuracy is not None:
+        raise UserError("episode.recognizer_accuracy: applies to the confusion recognizer only, not to 'cnn'")
     if e.subject not in EPISODE_SUBJECTS:
         raise UserError(f"episode.subject: must be one of {EPISODE_SUBJECTS}, got {e.subject!r}")
     # numeric keys: _check_numbers (NUMERIC_RANGES)

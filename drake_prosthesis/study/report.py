@@ -113,6 +113,15 @@ def _fmt(x, nd=2):
     return "-" if x is None else f"{x:.{nd}f}"
 
 
+def _recognizer_text(study: dict) -> str:
+    if study.get("recognizer") == "cnn":
+        return "the palm CNN on the rendered image"
+    acc = study.get("recognizer_accuracy")
+    if acc is None:
+        return "the palm CNN's measured confusion matrix"
+    return f"accuracy {acc:g}" + (" (ideal object information)" if acc == 1 else "")
+
+
 def _q(d, nd=2):
     if not d or d.get("median") is None:
         return "-"
@@ -147,8 +156,8 @@ def render_markdown(summary: dict, study: dict, figures: list[Path], skipped_lin
              + f"; episodes with errors: {errors}"
              + (f"; unreadable lines ignored: {skipped_lines}" if skipped_lines else "") + ".")
     L.append(f"Scheme order: {study.get('scheme_order')}; object order: {study.get('object_order')}; "
-             f"trials per grasp: {study.get('max_attempts')}; recognizer accuracy: "
-             f"{study.get('recognizer_accuracy')}; contact: {study.get('contact_mode')}; seed {study.get('seed')}.")
+             f"trials per grasp: {study.get('max_attempts')}; recognizer: {_recognizer_text(study)}; "
+             f"contact: {study.get('contact_mode')}; seed {study.get('seed')}.")
     L.append("")
     L.append("## Per scheme (median [first quartile, third quartile])")
     L.append("")

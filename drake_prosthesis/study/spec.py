@@ -93,9 +93,12 @@ class StudySpec:
     """Plant step, s; default the contact mode's (docs/physics.md gives the converged range)."""
     attempt_timeout_s: float = 30.0
     """Simulated time after which an attempt counts as failed, s."""
-    recognizer_accuracy: float = 1.0
-    """Probability that the object recognizer names the right object (1: the thesis' "ideal
-    object information" case)."""
+    recognizer: str = "confusion"
+    """The episodes' object recognizer: confusion (a model of the palm CNN) or cnn (the network
+    on the rendered palm image), see ``EpisodeConfig.recognizer``."""
+    recognizer_accuracy: Optional[float] = None
+    """confusion recognizer: the probability of the right answer (1: the thesis' "ideal object
+    information" case); None: the palm CNN's measured held-out confusion matrix."""
     episode_function: str = DEFAULT_EPISODE_FUNCTION
     """``module:function`` that runs one episode spec and returns its metrics."""
     episode_options: dict[str, float] = field(default_factory=dict)
@@ -194,8 +197,12 @@ def validate_study_spec(s: StudySpec, allow_external_episode_function: bool = Fa
         raise UserError(f"time_step: must be in (0, 0.01] s, got {s.time_step}")
     if not (math.isfinite(s.attempt_timeout_s) and 1.0 <= s.attempt_timeout_s <= 120.0):
         raise UserError(f"attempt_timeout_s: must be in [1, 120] s of simulated time, got {s.attempt_timeout_s}")
-    if not 0 <= s.recognizer_accuracy <= 1:
+    if s.recognizer_accuracy is not None and not 0 <= s.recognizer_accuracy <= 1:
         raise UserError(f"recognizer_accuracy: must be in [0, 1], got {s.recognizer_accuracy}")
+    from drake_prosthesis.vocabulary import RECOGNIZERS
+
+    if s.recognizer not in RECOGNIZERS:
+        raise UserError(f"recognizer: must be one of {', '.join(RECOGNIZERS)}, got {s.recognizer!r}")
     if ":" not in s.episode_function:
         raise UserError(f"episode_function: expected 'module:function', got {s.episode_function!r}")
     if not allow_external_episode_function and not s.episode_function.startswith("drake_prosthesis."):
@@ -338,7 +345,8 @@ def plan_episodes(spec: StudySpec) -> list[dict]:
 
     orders = scheme_orders(spec)
     options = {"max_attempts": spec.max_attempts, "attempt_timeout_s": spec.attempt_timeout_s,
-               "recognizer_accuracy": spec.recognizer_accuracy, **spec.episode_options}
+               "recognizer": spec.recognizer, "recognizer_accuracy": spec.recognizer_accuracy,
+               **spec.episode_options}
     if spec.subjects.distribution:
         options["subject_distribution"] = {k: [float(x) for x in v] for k, v in spec.subjects.distribution.items()}
     plan = []

@@ -135,6 +135,40 @@ class ObjectRecognizer(LeafSystem):
 
 
 # ---------------------------------------------------------------------------------------------
+def measured_confusion(class_names: Sequence[str], path: str | Path | None = None) -> np.ndarray:
+    """The shipped CNN's held-out confusion matrix over ``class_names`` (rows: the object shown,
+    normalised to probabilities), for :class:`ConfusionMatrixRecognizer`.
+
+    A class the CNN was not trained on gets the CNN's mean held-out accuracy on the diagonal and
+    the rest spread evenly (an assumption: no measurement exists for it). UserError if the
+    weights' metadata carries no confusion matrix.
+    """
+    from drake_prosthesis.errors import UserError
+
+    meta_path = Path(path) if path is not None else shipped_weights_path().with_suffix(".json")
+    meta = json.loads(meta_path.read_text())
+    if "held_out_confusion" not in meta:
+        raise UserError(f"{meta_path}: no held_out_confusion (retrain with train_palm_cnn)")
+    counts = np.asarray(meta["held_out_confusion"], dtype=float)
+    cnn_names = list(meta["class_names"])
+    acc = float(np.trace(counts) / counts.sum())
+    K = len(class_names)
+    C = np.zeros((K, K))
+    idx = {n: i for i, n in enumerate(class_names)}
+    for i, name in enumerate(class_names):
+        if name in cnn_names:
+            row = counts[cnn_names.index(name)]
+            for j, other in enumerate(cnn_names):
+                if other in idx:
+                    C[i, idx[other]] += row[j]
+            if C[i].sum() == 0:
+                C[i, i] = 1.0
+        else:
+            C[i] = (1 - acc) / max(K - 1, 1)
+            C[i, i] = acc
+    return C / C.sum(axis=1, keepdims=True)
+
+
 class ConfusionMatrixRecognizer(ObjectRecognizer):
     """A model of a classifier: truth from the label image, answer from a confusion matrix.
 
@@ -347,13 +381,21 @@ def train_palm_cnn(class_names: Sequence[str] = DEFAULT_CLASSES, n_train_per_cla
             opt.step()
         sched.step()
     model = PalmCnnModel(net, list(class_names))
-    acc = float(np.mean(np.argmax(model.predict_proba(Xte), axis=1) == yte))
+    pred = np.argmax(model.predict_proba(Xte), axis=1)
+    acc = float(np.mean(pred == yte))
+    K = len(class_names)
+    confusion = np.zeros((K, K), dtype=int)
+    np.add.at(confusion, (yte, pred), 1)
     h = hashlib.sha256(Xtr.tobytes() + ytr.tobytes()).hexdigest()[:16]
     model.metadata = {"format_version": FORMAT_VERSION, "package": "drake_prosthesis",
                       "training_data_sha256_16": h, "held_out_accuracy": acc,
                       "hyper_parameters": dict(n_train_per_class=n_train_per_class, n_test_per_class=n_test_per_class,
                                                epochs=epochs, width=width, lr=lr, seed=seed),
-                      "data": "synthetic renders of drake_prosthesis object models (not real images)"}
+                      "data": "synthetic renders of drake_prosthesis object models (not real images)",
+                      "held_out_confusion": confusion.tolist(),
+                      "held_out_confusion_note": "rows: the object shown, columns: the class answered; counts of "
+                                                 "the held-out renders (n_test_per_class per class, seed + 1000), "
+                                                 "class_names order"}
     if out is not None:
         out = Path(out)
         model.save(out / "palm_cnn.pt")

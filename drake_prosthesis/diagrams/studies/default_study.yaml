@@ -16,7 +16,7 @@ practice:
 max_attempts: 2                     # a second trial after a failed grasp
 contact_mode: fast
 attempt_timeout_s: 30.0
-recognizer_accuracy: 1.0            # the thesis' "ideal object information" case
+recognizer: confusion               # the palm CNN's measured confusion (recognizer_accuracy: 1.0: ideal)
 episode_options:
   # CSC: the user holds the forearm 20 deg off the grasp orientation and turns the hand back in
   # wrist mode (two co-contraction mode switches), as the thesis' CSC grasps need wrist rotation
