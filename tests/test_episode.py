@@ -194,3 +194,22 @@ def test_unknown_recognizer_and_accuracy_for_the_cnn_are_named():
         load_scenario(data="episode: {recognizer: resnet}")
     with pytest.raises(UserError, match="applies to the confusion recognizer only"):
         load_scenario(data="episode: {recognizer: cnn, recognizer_accuracy: 0.9}")
+
+
+def test_episode_reports_and_plots_the_compensatory_forearm_motion(sac_run, tmp_path):
+    r = sac_run.report
+    c = r["trials"][0]["compensatory_motion"]
+    assert c["window_s"] > 1.0 and c["integral_deg_s"] >= 0 and 0 <= c["roll_max_deg"] <= 180
+    assert r["compensatory_roll_max_deg"] == c["roll_max_deg"]
+    assert r["compensatory_motion_deg_s"] == c["integral_deg_s"]
+    paths = write_outputs(sac_run, tmp_path, plots=True)
+    assert any(p.name == "episode.png" and p.stat().st_size > 0 for p in paths)
+
+
+def test_csc_needs_more_forearm_rotation_than_sac_on_the_same_object():
+    """CSC's user holds the forearm rolled off the grasp orientation and turns the hand back with
+    the wrist mode; SAC's wrist follows the database grasp (compensatory motion, thesis 5.4.1)."""
+    opts = dict(SHORT, csc_forearm_roll_deg=20.0)
+    csc, _ = run_attempt(EpisodeSpec(scheme="csc", options=opts).to_scenario())
+    sac, _ = run_attempt(EpisodeSpec(scheme="sac", options=opts).to_scenario())
+    assert csc["compensatory_motion"]["roll_max_deg"] > sac["compensatory_motion"]["roll_max_deg"]

@@ -273,6 +273,40 @@ def build_episode_diagram(scenario: Scenario, attempt: int = 0, meshcat=None,
     return EpisodeDiagram(diagram, station, user, ctrl, dec, loggers, grasp_q, start_q, classes)
 
 
+#: The comfortable forearm posture the compensatory motion is measured from: mid-pronation (thumb
+#: up, the palm facing medially; the mount's roll of -90 deg) and the forearm horizontal (pitch 0).
+#: Neutral forearm rotation and a level forearm are the zero-strain postures of ergonomic posture
+#: scoring (RULA, McAtamney and Corlett 1993: a score is added for forearm rotation away from mid-range).
+COMFORTABLE_ROLL_RAD = -math.pi / 2
+COMFORTABLE_PITCH_RAD = 0.0
+
+
+def compensatory_motion(station: Station, times: np.ndarray, states: np.ndarray, t_end: float) -> dict:
+    """The forearm's excursion from the comfortable posture during the reach and grasp (start of
+    the attempt to ``t_end``, the lift's start): the compensation a prosthesis user makes with the
+    shoulder and forearm for a hand orientation the wrist does not provide (thesis 5.4.1).
+
+    Returns
+    -------
+    dict with roll_max_deg, pitch_max_deg (largest deviation of the forearm roll about its long
+    axis and of its elevation), integral_deg_s (time integral of |roll dev| + |pitch dev|) and
+    window_s
+    """
+    plant = station.plant
+    iq_roll = plant.GetJointByName("mount_roll", station.mount).position_start()
+    iq_pitch = plant.GetJointByName("mount_pitch", station.mount).position_start()
+    times = np.asarray(times, dtype=float)
+    k = times <= t_end + 1e-9
+    if k.sum() < 2:
+        return {"roll_max_deg": 0.0, "pitch_max_deg": 0.0, "integral_deg_s": 0.0, "window_s": 0.0}
+    wrap = lambda a: (a + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    roll = np.degrees(np.abs(wrap(states[iq_roll, k] - COMFORTABLE_ROLL_RAD)))
+    pitch = np.degrees(np.abs(wrap(states[iq_pitch, k] - COMFORTABLE_PITCH_RAD)))
+    t = times[k]
+    return {"roll_max_deg": float(roll.max()), "pitch_max_deg": float(pitch.max()),
+            "integral_deg_s": float(np.trapezoid(roll + pitch, t)), "window_s": float(t[-1] - t[0])}
+
+
 def _action_times(user: VirtualUser, times: np.ndarray, idx: np.ndarray) -> dict:
     """Start time of each labelled action of the user's script (first entry)."""
     out = {}
@@ -313,6 +347,7 @@ def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bo
               "rotate_start": acts.get("move:rotate", end), "end": acts.get("done", end)}
     assessment = assess_grasp(times, X_PO, z, phases, scenario.forearm.lift_height)
     quality = quality_summary(logs, phases["lift_start"], phases["hold_end"])
+    compensation = compensatory_motion(ed.station, times, logs["state"].data(), phases["lift_start"])
     if assessment.grasped_and_lifted:  # lifted: robust epsilon of the contacts at the end of the first hold
         k = max(int(np.searchsorted(times, phases["hold_end"], side="right")) - 1, 0)
         rng = np.random.default_rng([int(scenario.seed), attempt, 31])
@@ -338,6 +373,7 @@ def run_attempt(scenario: Scenario, attempt: int = 0, meshcat=None, progress: bo
         "timed_out": timed_out,
         "epsilon": quality["epsilon"],
         "max_contact_force_N": quality["max_contact_force_N"],
+        "compensatory_motion": compensation,
         "user_actions_s": acts,
         "sim_time_s": float(sim.get_context().get_time()),
         "wall_time_s": float(time.perf_counter() - wall0),
@@ -424,6 +460,9 @@ def episode_report(scenario: Scenario, meshcat=None, progress: bool = False) -> 
         "epsilon_holding": trials[-1]["epsilon"]["mean_while_holding"],
         "robust_epsilon": (trials[-1]["epsilon"].get("robust_at_hold_end") or {}).get("robust_mean"),
         "max_contact_force_N": trials[-1]["max_contact_force_N"],
+        # forearm excursion from the comfortable posture during the last trial's reach and grasp
+        "compensatory_roll_max_deg": trials[-1]["compensatory_motion"]["roll_max_deg"],
+        "compensatory_motion_deg_s": trials[-1]["compensatory_motion"]["integral_deg_s"],
         "sim_time_s": float(sum(r["sim_time_s"] for r in trials)),
         "wall_time_s": float(time.perf_counter() - wall0),
         "real_time_factor": float(sum(r["sim_time_s"] for r in trials) / (time.perf_counter() - wall0)),
@@ -462,7 +501,7 @@ def plot_episode(result, out_dir: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     logs = result.signals
-    fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
+    fig, axes = plt.subplots(5, 1, figsize=(8, 9.5), sharex=True)
     a = logs["activation"]
     axes[0].plot(a.sample_times(), a.data()[0], label="flexor")
     axes[0].plot(a.sample_times(), a.data()[1], label="extensor")
@@ -479,7 +518,18 @@ def plot_episode(result, out_dir: Path) -> list[Path]:
     axes[2].set_ylabel("display")
     axes[3].plot(result.times, result.object_z)
     axes[3].set_ylabel("object z [m]")
-    axes[3].set_xlabel("time [s]")
+    plant, station = result.station.plant, result.station
+    states = logs["state"].data()
+    for joint, ref, label in (("mount_roll", COMFORTABLE_ROLL_RAD, "forearm roll"),
+                              ("mount_pitch", COMFORTABLE_PITCH_RAD, "forearm pitch")):
+        q = states[plant.GetJointByName(joint, station.mount).position_start()]
+        axes[4].plot(logs["state"].sample_times(), np.degrees((q - ref + math.pi) % (2 * math.pi) - math.pi),
+                     label=label)
+    axes[4].axhline(0.0, color="0.5", lw=0.8)
+    axes[4].axvspan(0.0, result.phases["lift_start"], color="C2", alpha=0.08, label="measured: reach and grasp")
+    axes[4].set_ylabel("from comfortable\nposture [deg]")
+    axes[4].legend(fontsize=8, title="compensatory motion", title_fontsize=8)
+    axes[4].set_xlabel("time [s]")
     for ax in axes:
         for k in ("lift_start", "rotate_start", "end"):
             ax.axvline(result.phases[k], color="0.7", lw=0.8, ls="--")

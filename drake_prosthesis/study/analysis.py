@@ -130,6 +130,8 @@ def analyze(rows: list[dict], schemes: list[str] | None = None) -> dict:
             d[key] = _quartiles(r.get(key) for r in rs)
         for key in ("epsilon_holding", "robust_epsilon"):  # grasp quality of the lifted grasps
             d[key] = _quartiles(r.get(key) for r in ok)
+        for key in ("compensatory_roll_max_deg", "compensatory_motion_deg_s"):
+            d[key] = _quartiles(r.get(key) for r in rs)
         per_scheme[s] = d
     attempts = defaultdict(dict)
     for key in sorted({(r["object"], r["approach"]) for r in rows}):

@@ -22,7 +22,8 @@ from drake_prosthesis.study.runner import rows_from_records
 _COLORS = {"csc": "#d95f02", "sac": "#1b9e77", "sap": "#7570b3"}
 _CSV_KEYS = ("episode_id", "subject", "scheme", "object", "approach", "block", "trial", "seed",
              "success", "score", "attempts", "grasp_time_s", "emg_commands", "integrated_emg_mVs",
-             "workload_proxy", "epsilon_holding", "robust_epsilon", "sim_time_s")
+             "workload_proxy", "epsilon_holding", "robust_epsilon", "compensatory_roll_max_deg",
+             "compensatory_motion_deg_s", "sim_time_s")
 
 
 def _values(rows, scheme, key, only_success=False):
@@ -85,6 +86,15 @@ def plot_figures(summary: dict, folder: Path, title: str) -> list[Path]:
     ax.set_title("grasp time, successful grasps (simulated; cf. Fig. 5.11)", fontsize=9)
     fig.tight_layout()
     out.append(folder / "fig_grasp_time.png")
+    fig.savefig(out[-1], dpi=110)
+    plt.close(fig)
+    # Compensatory motion: the forearm's excursion from the comfortable posture (thesis 5.4.1).
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.6))
+    _violin(axes[0], rows, schemes, "compensatory_roll_max_deg", "largest forearm roll deviation [deg]")
+    _violin(axes[1], rows, schemes, "compensatory_motion_deg_s", "roll + pitch deviation integral [deg s]")
+    fig.suptitle(f"{title}: compensatory forearm motion during reach and grasp (simulated)", fontsize=10)
+    fig.tight_layout()
+    out.append(folder / "fig_compensation.png")
     fig.savefig(out[-1], dpi=110)
     plt.close(fig)
     # Fig. 5.12: attempts per object.
@@ -173,6 +183,8 @@ def render_markdown(summary: dict, study: dict, figures: list[Path], skipped_lin
     L.append("| workload proxy (100 = CSC's median commands and iEMG; not NASA-TLX) | " + " | ".join(_q(ps[s]["workload_proxy"], 1) for s in schemes) + " |")
     L.append("| epsilon while holding, successful grasps | " + " | ".join(_q(ps[s].get("epsilon_holding"), 3) for s in schemes) + " |")
     L.append("| robust epsilon at the end of the hold (50 perturbed poses) | " + " | ".join(_q(ps[s].get("robust_epsilon"), 3) for s in schemes) + " |")
+    L.append("| compensatory forearm roll, largest during reach and grasp [deg] | " + " | ".join(_q(ps[s].get("compensatory_roll_max_deg"), 1) for s in schemes) + " |")
+    L.append("| compensatory motion, integral of roll + pitch deviation [deg s] | " + " | ".join(_q(ps[s].get("compensatory_motion_deg_s"), 1) for s in schemes) + " |")
     L.append("| episodes (successful) | " + " | ".join(f"{ps[s]['episodes']} ({ps[s]['successes']})" for s in schemes) + " |")
     L.append("")
     L.append("## Beside the thesis (5.4.2)")
