@@ -185,7 +185,8 @@ class GeneratedGraspConfig:
         if self.mapping not in MAPPINGS:
             raise UserError(f"mapping must be one of {', '.join(MAPPINGS)}, got {self.mapping!r}")
         if self.mapping == "fingertip" and self.placement != "human":
-            raise UserError("mapping 'fingertip' needs placement 'human' (the human hand's fingertips)")
+            raise UserError("mapping 'fingertip' needs placement 'human' (the human hand's fingertips); "
+                            "placement 'shape' takes mapping 'joint_average'")
         if self.closure_margin is not None and not (
                 math.isfinite(self.closure_margin) and 0.0 <= self.closure_margin <= 1.0):
             raise UserError(f"closure_margin must be in [0, 1] or None (the soft-synergy rule), got {self.closure_margin}")
