@@ -1,17 +1,20 @@
 """From a grasp of the simulated human hand to the prosthesis: placement, motor targets, approach.
 
 A generated grasp (postural decoder, thesis 3.1.3) is first executed on the simulated human hand
-(``simulation.human_station``, soft synergy, object standing on the table). What the human hand
+(``simulation.human_station``, soft synergy, the object standing on the table, the table in
+the scene). What the human hand
 does then places and drives the prosthesis:
 
-* **Placement, grasp centre to grasp centre.** The prosthesis palm frame is put where the human
-  palm is, the two palms' axes aligned (distal, palm normal, thumb side) and the prosthesis'
-  ``grasp_center`` (on its volar surface) on the same point of the human palm's volar surface
-  (:func:`prosthesis_palm_pose`).
+* **Placement, grasp centre to grasp centre.** The prosthesis palm takes the human palm's axes
+  (distal, palm normal, thumb side). Power grasps: its ``grasp_center`` goes where the grasped
+  object's centre projects onto the human palm; pinch: its thumb-index pinch point goes to the
+  human pinch point (:func:`grasp_centres`, :func:`prosthesis_palm_pose`). The palm then turns
+  about its normal until the fingers run square to a cylinder's axis (:func:`square_to_axis`)
+  and, where the open prosthesis would reach into the table, moves up (:func:`clear_prosthesis`).
 * **Motor targets.** ``fingertip`` (default): the nearest point of the prosthesis' fingertip
   closing paths (the hand closing at constant motor speed, as in thesis Alg. 1) to the human
-  middle-finger group's and thumb's tips at the end of the human grasp gives the relative
-  closure of each motor (:func:`fingertip_motor_targets`). ``joint_average``: the thesis 5.2
+  fingers' and thumb's tips at the end of the human grasp gives the relative closure of each
+  motor (:func:`fingertip_motor_targets`). ``joint_average``: the thesis 5.2
   mapping (mean relative closure of the thumb CMC/MCP/IP and of the finger MCP/PIP joints).
 * **Closure past contact** (one rule, the soft-synergy model's): the human reference lies
   ``human_grasps.OVERSHOOT_RAD`` past the posture in every flexion joint; the prosthesis target
@@ -24,6 +27,9 @@ does then places and drives the prosthesis:
   fingers pointing away from the user (+x of the world), then the thumb up; the open hand must
   clear the table, and it moves back along the palm normal until it clears the object
   (:func:`human_hand_placement`). The prosthesis reaches along the palm normal.
+* **A sweep.** Where the fingertips, closing towards the targets, would dig into the table, the
+  palm rises while the hand closes by as much as they would (:func:`sweep_rise`): the tips slide
+  along the table top, as a person scoops a lying object.
 """
 
 from __future__ import annotations
