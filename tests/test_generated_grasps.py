@@ -40,6 +40,8 @@ def test_plan_is_seeded_per_grasp_and_applies_margin():
     assert m[0]["finger_target"] == pytest.approx(min(1.0, sub[0]["finger_motor"] + 0.1))
     side = gg.grasp_scenario(sub[0], cfg)
     assert side.forearm.approach == "side" and side.forearm.hold_duration == 3.0
+    assert side.step == gg.EVALUATION_STEP_S == 0.001  # the converged step, not fast's 2 ms
+    assert gg.grasp_scenario(sub[0], gg.GeneratedGraspConfig(time_step=0.002)).step == 0.002
     assert 0.03 < side.forearm.grasp_height < 0.101 - 0.015
     spoon = gg.plan_grasps(model, gg.evaluation_objects(["cylindrical"], ["spoon"]), cfg)[0]
     top = gg.grasp_scenario(spoon, cfg).forearm

@@ -45,7 +45,8 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="grasps generated per type and object (default 1, as the thesis)")
     p.add_argument("--contact-mode", choices=["fast", "fidelity"], default="fast")
     p.add_argument("--time-step", type=float, default=None, metavar="S",
-                   help="plant step, s (default: the contact mode's, 0.002 for fast)")
+                   help="plant step, s (default 0.001, where this evaluation's outcomes converge; "
+                        "docs/generated_grasps.md)")
     p.add_argument("--placement", choices=["human", "shape"], default="human",
                    help="human (default): execute the grasp on the simulated human hand first and "
                         "place the prosthesis where its palm is; shape: the per-shape placement rules")

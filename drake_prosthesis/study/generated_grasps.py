@@ -54,6 +54,10 @@ THESIS_5_2 = {
 THESIS_FIG_3_11 = {"power": (0.3, 0.5), "pinch": (0.05, 0.2)}
 
 POWER_GRASP_TYPES = ("cylindrical", "spherical", "disk")
+#: Plant step of the evaluation by default, s, in both contact modes: the generated grasps' slip
+#: points are not converged at the fast mode's 2 ms (41 of 52 grasps score as at 0.5 ms) and are
+#: at 1 ms (48 of 52, the same total, every grasp lifted or not alike).
+EVALUATION_STEP_S = 0.001
 
 #: Objects lower than this lie on the table (handles, cutlery); cylinder grasps take them from
 #: the top, m.
@@ -142,7 +146,9 @@ class GeneratedGraspConfig:
     per_object : grasps generated per (type, object) (thesis: 1, i.e. 52 grasps, 208 points)
     seed : seed of the synergy samples (each grasp's generator is derived from it and its key)
     contact_mode : fast (point contact) or fidelity (hydroelastic)
-    time_step : plant step, s; None: the contact mode's default (docs/physics.md)
+    time_step : plant step, s; None: ``EVALUATION_STEP_S`` (1 ms), the step at which this
+        evaluation's outcomes converge (docs/generated_grasps.md: at 0.5 ms the same 100 of 208
+        points and the same lifted grasps; the fast mode's 2 ms loses 15 slip points)
     placement : ``human`` (default): the grasp is executed on the simulated human hand first and
         its palm pose places the prosthesis (``study.grasp_transfer``); ``shape``: the
         per-shape placement rules of :func:`hand_placement`
@@ -270,7 +276,7 @@ def grasp_scenario(grasp: dict, config: GeneratedGraspConfig, place: dict | None
         s.forearm.close_rise = min(float(place.get("close_rise_m") or 0.0), 0.1)
     s.object.name = grasp["model"]
     s.contact_mode = config.contact_mode
-    s.time_step = config.time_step
+    s.time_step = EVALUATION_STEP_S if config.time_step is None else config.time_step
     s.seed = int(config.seed)
     s.forearm.approach = place["approach"]
     s.forearm.hand_yaw_deg = float(place["hand_yaw_deg"])
@@ -633,6 +639,7 @@ def run_evaluation(out_dir: str | Path, model_dir: str | Path | None = None,
              + f", {config.mapping.replace('_', '-')} mapping"
              + (", soft-synergy closure past contact" if config.closure_margin is None else
                 "" if config.closure_margin == 0 else f", motor targets + {config.closure_margin:.2f}")
+             + f", {config.contact_mode} contact at {1e3 * (config.time_step or EVALUATION_STEP_S):g} ms"
              + ("" if config.hold_duration == 3.0 else f", holds {config.hold_duration:g} s "
                 "(shortened: not the thesis protocol)"))
     summary = summarize(rows, label)
