@@ -9,7 +9,12 @@ process, so the ratios compare like with like on the same machine state:
 * ``cpp``: the same plant driven only by Drake C++ primitives (P position loop, velocity cap,
   P velocity loop, current limit), no Python system in the loop.
 
+Then the default closed-loop episode (drake_prosthesis/diagrams/default.yaml, SAC) twice: with the
+hand and the mount in the sensors' renderer (``station.HAND_SEEN_BY_SENSORS = True``, the old
+path) and without (the default), alternating, and checks that the two reports agree.
+
 Usage: .venv/bin/python benchmarks/bench_sim.py [--modes fast fidelity] [--repeats 2] [--step S]
+    [--episode-repeats 2]
 Pin to one core for the "one core" figure: taskset -c 0 .venv/bin/python benchmarks/bench_sim.py
 """
 
@@ -37,12 +42,28 @@ def rtf(mode: str, controller: str, monitors: bool, repeats: int,
     return best, score
 
 
+def episode_rtf(hand_seen: bool) -> tuple[float, dict]:
+    from drake_prosthesis.simulation import station
+    from drake_prosthesis.simulation.scenario import default_scenario_path
+
+    station.HAND_SEEN_BY_SENSORS = hand_seen
+    try:
+        r = run_scenario(load_scenario(default_scenario_path()), progress=False).report
+    finally:
+        station.HAND_SEEN_BY_SENSORS = False
+    keys = ("success", "score", "attempts", "grasp_time_s", "emg_commands", "integrated_emg_mVs",
+            "epsilon_holding", "robust_epsilon")
+    return r["real_time_factor"], {k: r.get(k) for k in keys}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--modes", nargs="+", default=["fast", "fidelity"])
     ap.add_argument("--repeats", type=int, default=2, help="runs per variant; the best is kept")
     ap.add_argument("--step", type=float, default=None,
                     help="plant time step, s (default: the contact mode's, 2 ms fast / 1 ms fidelity)")
+    ap.add_argument("--episode-repeats", type=int, default=2,
+                    help="runs of the default episode per renderer variant (0: skip)")
     args = ap.parse_args()
     print(f"{'mode':9s} {'variant':22s} {'RTF':>7s} {'score':>5s}")
     for mode in args.modes:
@@ -55,6 +76,18 @@ def main() -> None:
             print(f"{mode:9s} {name:22s} {results[name][0]:7.2f} {results[name][1]:5d}", flush=True)
         print(f"{mode:9s} ratio cpp/python (full diagram) = {results['cpp'][0] / results['python'][0]:.2f}; "
               f"cpp/python (controllers only) = {results['cpp'][0] / results['python, no monitors'][0]:.2f}")
+    if args.episode_repeats > 0:
+        best = {True: 0.0, False: 0.0}
+        reports = {}
+        for _ in range(args.episode_repeats):
+            for seen in (True, False):
+                f, rep = episode_rtf(seen)
+                best[seen] = max(best[seen], f)
+                reports[seen] = rep
+        for seen in (True, False):
+            print(f"episode   {'hand in the renderer' if seen else 'object + table only':22s} {best[seen]:7.2f}")
+        print(f"episode   ratio without/with the hand in the renderer = {best[False] / best[True]:.2f}; "
+              f"reports {'identical' if reports[True] == reports[False] else 'DIFFER: ' + str(reports)}")
 
 
 if __name__ == "__main__":

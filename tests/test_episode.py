@@ -213,3 +213,21 @@ def test_csc_needs_more_forearm_rotation_than_sac_on_the_same_object():
     csc, _ = run_attempt(EpisodeSpec(scheme="csc", options=opts).to_scenario())
     sac, _ = run_attempt(EpisodeSpec(scheme="sac", options=opts).to_scenario())
     assert csc["compensatory_motion"]["roll_max_deg"] > sac["compensatory_motion"]["roll_max_deg"]
+
+
+def test_the_sensors_renderer_holds_only_the_object_and_the_table():
+    """The palm camera and the distance sensor render the object and the table; the hand's and
+    the mount's bodies carry no perception role, so their poses are not pushed every step."""
+    from pydrake.geometry import Role
+    from pydrake.systems.framework import DiagramBuilder
+
+    from drake_prosthesis.simulation.scenario import Scenario
+    from drake_prosthesis.simulation.station import add_plant_and_models
+
+    h = add_plant_and_models(DiagramBuilder(), Scenario())
+    inspector = h["scene_graph"].model_inspector()
+    seen = {h["plant"].GetBodyFromFrameId(inspector.GetFrameId(g)).name()
+            for g in inspector.GetAllGeometryIds(Role.kPerception)}
+    assert seen == {"object", "table_top"}
+    # the hand keeps its illustration geometry for Meshcat
+    assert len(inspector.GetAllGeometryIds(Role.kIllustration)) > 20

@@ -77,6 +77,25 @@ class Station:
             plant_context, d.thumb_open_angle * d.thumb_coupling_ratio)
 
 
+HAND_SEEN_BY_SENSORS = False
+"""Whether the hand's and the mount's visual geometries carry the perception role. Off: the
+renderer of the palm camera and the distance sensor holds only the object and the table, so it
+need not move 26 hand bodies' poses every step (the camera looks away from the palm and the
+recognizer counts object pixels; the sensors' readings are the same, tests/test_episode.py).
+``benchmarks/bench_sim.py --hand-seen`` sets it to measure the old path."""
+
+
+def _hide_from_sensors(plant, scene_graph, instances) -> None:
+    """Remove the perception role from every visual geometry of the model ``instances``."""
+    from pydrake.geometry import Role
+
+    for inst in instances:
+        for bi in plant.GetBodyIndices(inst):
+            for g in plant.GetVisualGeometriesForBody(plant.get_body(bi)):
+                if scene_graph.model_inspector().GetPerceptionProperties(g) is not None:
+                    scene_graph.RemoveRole(plant.get_source_id(), g, Role.kPerception)
+
+
 def add_plant_and_models(builder, scenario: Scenario, customize=None):
     """Plant + scene graph with table, object, mount and hand; returns a dict of handles.
 
@@ -123,6 +142,8 @@ def add_plant_and_models(builder, scenario: Scenario, customize=None):
     if customize is not None:
         customize(plant, hand)
     plant.Finalize()
+    if not HAND_SEEN_BY_SENSORS:
+        _hide_from_sensors(plant, scene_graph, (hand, mount))
     return dict(plant=plant, scene_graph=scene_graph, hand=hand, object_instance=obj,
                 object_body=plant.GetBodyByName(OBJECT_BODY, obj), mount=mount, dims=dims,
                 motors=motors, spec=spec)
