@@ -17,16 +17,8 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_prosthesis.errors import UserError
-from drake_prosthesis.plant.human_hand import FINGERS, HUMAN_JOINTS_22, LOWER_22, UPPER_22, make_human_hand_sdf
-
-
-def _check_posture(q, what: str) -> np.ndarray:
-    q = np.asarray(q, dtype=float)
-    if q.shape != (22,):
-        raise UserError(f"{what}: expected 22 joint angles ({', '.join(HUMAN_JOINTS_22[:3])}, ...), got shape {q.shape}")
-    if not np.all(np.isfinite(q)):
-        raise UserError(f"{what}: joint angles must be finite")
-    return q
+from drake_prosthesis.plant.human_hand import (FINGERS, HUMAN_JOINTS_22, LOWER_22, UPPER_22, check_posture,
+                                               make_human_hand_sdf)
 
 
 #: Flexion joints of each finger, closed together by :func:`close_until_contact`.
@@ -91,7 +83,7 @@ def close_until_contact(primitive, X_HO: RigidTransform, posture, hand_length_m:
 
     from drake_prosthesis.plant.human_hand import JIDX, PRESSURE_PADS_18, HumanHand
 
-    q_rec = np.clip(_check_posture(posture, "posture"), LOWER_22, UPPER_22)
+    q_rec = np.clip(check_posture(posture, "posture"), LOWER_22, UPPER_22)
     b = DiagramBuilder()
     plant, sg = AddMultibodyPlantSceneGraph(b, time_step=0.0)
     parser = Parser(plant)

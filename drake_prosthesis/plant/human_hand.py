@@ -319,6 +319,19 @@ def pad_frames(posture22: np.ndarray, hand_length_m: float) -> tuple[np.ndarray,
     return HumanHand(hand_length_m).pad_frames(posture22)
 
 
+def check_posture(q, what: str = "posture") -> np.ndarray:
+    """A posture as 22 finite joint angles (rad, :data:`HUMAN_JOINTS_22` order); a UserError
+    naming ``what`` otherwise."""
+    from drake_prosthesis.errors import UserError
+
+    q = np.asarray(q, dtype=float)
+    if q.shape != (22,):
+        raise UserError(f"{what}: expected 22 joint angles ({', '.join(HUMAN_JOINTS_22[:3])}, ...), got shape {q.shape}")
+    if not np.all(np.isfinite(q)):
+        raise UserError(f"{what}: joint angles must be finite")
+    return q
+
+
 def clip_to_limits(q22: np.ndarray) -> np.ndarray:
     """Clip postures ``(..., 22)`` rad to :data:`JOINT_LIMITS`."""
     return np.clip(q22, LOWER_22, UPPER_22)

@@ -76,6 +76,16 @@ def _hand_and_object_geometries(plant, station) -> tuple[set, set]:
     return hand, obj
 
 
+def _query_at(station, state: np.ndarray):
+    """(plant context, geometry query object, hand geometries, object geometries) of a plant state."""
+    plant = station.plant
+    ctx = station.diagram.CreateDefaultContext()
+    pc = station.diagram.GetMutableSubsystemContext(plant, ctx)
+    plant.SetPositionsAndVelocities(pc, np.asarray(state, dtype=float))
+    hand, obj = _hand_and_object_geometries(plant, station)
+    return pc, plant.get_geometry_query_input_port().Eval(pc), hand, obj
+
+
 def contacts_from_state(station, state: np.ndarray):
     """Hand-object contacts of a plant state, from the geometry (point-pair penetrations).
 
@@ -92,11 +102,7 @@ def contacts_from_state(station, state: np.ndarray):
     project : callable (points, normals) -> (points, normals) onto the object's surface
     """
     plant = station.plant
-    ctx = station.diagram.CreateDefaultContext()
-    pc = station.diagram.GetMutableSubsystemContext(plant, ctx)
-    plant.SetPositionsAndVelocities(pc, np.asarray(state, dtype=float))
-    qo = plant.get_geometry_query_input_port().Eval(pc)
-    hand, obj = _hand_and_object_geometries(plant, station)
+    pc, qo, hand, obj = _query_at(station, state)
     body = station.object_body
     X_WO = plant.EvalBodyPoseInWorld(pc, body)
     com = np.asarray(body.CalcCenterOfMassInBodyFrame(pc), dtype=float)
@@ -151,11 +157,7 @@ def contact_bodies(station, state: np.ndarray) -> dict[str, list[str]]:
     """Hand links touching the object and the table in a plant state (point-pair penetrations):
     ``{"object": [...], "table": [...]}``; ``object_table`` is True if the object rests on the table."""
     plant = station.plant
-    ctx = station.diagram.CreateDefaultContext()
-    pc = station.diagram.GetMutableSubsystemContext(plant, ctx)
-    plant.SetPositionsAndVelocities(pc, np.asarray(state, dtype=float))
-    qo = plant.get_geometry_query_input_port().Eval(pc)
-    hand, obj = _hand_and_object_geometries(plant, station)
+    pc, qo, hand, obj = _query_at(station, state)
     inspector = qo.inspector()
     out = {"object": set(), "table": set(), "object_table": False}
     for pp in qo.ComputePointPairPenetration():

@@ -33,7 +33,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from drake_prosthesis.errors import UserError
 from drake_prosthesis.metrics.epsilon import ferrari_canny_l1
-from drake_prosthesis.plant.human_hand import (FINGERS, HUMAN_JOINTS_22, LOWER_22, UPPER_22,
+from drake_prosthesis.plant.human_hand import (FINGERS, HUMAN_JOINTS_22, LOWER_22, UPPER_22, check_posture,
                                                make_human_hand_sdf)
 from drake_prosthesis.plant.objects import combined_friction_with_object, get_object
 from drake_prosthesis.resources import models_dir
@@ -68,15 +68,6 @@ class HumanHandStation:
         """Joint angles (22,) rad in :data:`HUMAN_JOINTS_22` order."""
         pc = self.plant.GetMyContextFromRoot(context)
         return np.array([self.joint(j).get_angle(pc) for j in HUMAN_JOINTS_22])
-
-
-def _check_posture(q, what: str) -> np.ndarray:
-    q = np.asarray(q, dtype=float)
-    if q.shape != (22,):
-        raise UserError(f"{what}: expected 22 joint angles ({', '.join(HUMAN_JOINTS_22[:3])}, ...), got shape {q.shape}")
-    if not np.all(np.isfinite(q)):
-        raise UserError(f"{what}: joint angles must be finite")
-    return q
 
 
 def build_human_hand_station(object_name: str, X_OH: RigidTransform, hand_length_m: float = 0.18,
@@ -187,8 +178,8 @@ def soft_synergy_grasp(object_name: str, X_OH: RigidTransform, posture, hand_len
     ``settle_s``; the fingers stop at contact (soft synergy: ``posture`` should lie past the
     object). Returns the final posture, the contacts with the object and their epsilon.
     """
-    q_ref = np.clip(_check_posture(posture, "posture"), LOWER_22, UPPER_22)
-    q0 = OPEN_POSTURE if start_posture is None else np.clip(_check_posture(start_posture, "start_posture"),
+    q_ref = np.clip(check_posture(posture, "posture"), LOWER_22, UPPER_22)
+    q0 = OPEN_POSTURE if start_posture is None else np.clip(check_posture(start_posture, "start_posture"),
                                                             LOWER_22, UPPER_22)
     traj = PiecewisePolynomial.FirstOrderHold([0.0, close_s, close_s + settle_s + 1.0],
                                               np.column_stack([q0, q_ref, q_ref]))

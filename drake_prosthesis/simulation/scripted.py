@@ -18,16 +18,11 @@ from drake_prosthesis.metrics.assessment import assess_grasp
 from drake_prosthesis.plant.forearm import ForearmPlan, scripted_forearm
 from drake_prosthesis.plant.objects import get_object
 from drake_prosthesis.simulation.common import RunResult, advance, relative_poses, set_station_state
-from drake_prosthesis.simulation.grasp_metrics import add_grasp_monitors, pad_friction, quality_summary
+from drake_prosthesis.simulation.grasp_metrics import add_grasp_monitors, quality_summary
 from drake_prosthesis.simulation.scenario import Scenario, scenario_to_dict
 from drake_prosthesis.simulation.station import Station, build_station
 from drake_prosthesis.systems.contact_monitor import DIGIT_NAMES
 from drake_prosthesis.systems.transmission import MOTOR_NAMES
-
-
-def combined_friction() -> float:
-    """Drake's combination 2 mu1 mu2 / (mu1 + mu2) of pad and object static friction."""
-    return pad_friction()
 
 
 @dataclass

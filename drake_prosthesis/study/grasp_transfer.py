@@ -34,6 +34,7 @@ does then places and drives the prosthesis:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -110,6 +111,15 @@ def grasp_centres(grasp_type: str, place, tips_H: np.ndarray, fingers_in_contact
     p = np.asarray(place.grasp_point_H, dtype=float)
     c_H = np.array([p[0], p[1], -PALM_HALF_THICKNESS * place.hand_length_m])
     return c_H, np.asarray(dims.grasp_center(), dtype=float)
+
+
+@functools.lru_cache(maxsize=2)
+def closing_paths(hand_size: str = "female"):
+    """The prosthesis' fingertip closing paths (``grasp_db.human_grasp_db.prosthesis_closing_paths``),
+    computed once per hand size: every transferred grasp reads them, none changes them."""
+    from drake_prosthesis.grasp_db.human_grasp_db import prosthesis_closing_paths
+
+    return prosthesis_closing_paths(hand_size)
 
 
 def soft_synergy_margin(dims) -> dict[str, float]:
@@ -337,7 +347,7 @@ def _fit(query: _Clearance, X_OH, q_pre):
     return None
 
 
-def clear_prosthesis(model: str, X_OP, dims, across_axis_O=None, grasp_point_H=None):
+def clear_prosthesis(model: str, X_OP, dims, across_axis_O=None):
     """Move the open prosthesis at ``X_OP`` until it clears the table by ``PLACEMENT_GAP_M``:
     back along the palm normal where the palm faces down (within 45 deg), else along the grasped
     primitive's axis, upwards, where that axis stands within 45 deg of vertical (a side grasp of
@@ -358,14 +368,13 @@ def clear_prosthesis(model: str, X_OP, dims, across_axis_O=None, grasp_point_H=N
     d_obj, d_tab = query.depths(X_OP, q_open)
     up = 0.0
     normal = np.asarray(X_OP.rotation().matrix())[:, 2]  # the palm normal (+z of the palm, volar)
-    axis = None
+    axis, limit = None, 0.0
     if normal[2] < -math.cos(math.pi / 4):  # palm facing down: back along the palm normal
-        axis = -normal
+        axis, limit = -normal, MAX_RETREAT_M
     elif across_axis_O is not None and abs(across_axis_O[2]) > math.cos(math.pi / 4):
-        axis = np.asarray(across_axis_O) * np.sign(across_axis_O[2])
+        axis, limit = np.asarray(across_axis_O) * np.sign(across_axis_O[2]), get_object(model).height
     if d_tab > -PLACEMENT_GAP_M and axis is not None:
-        h = MAX_RETREAT_M if axis is not None and normal[2] < 0 and axis @ normal < 0 else get_object(model).height
-        while d_tab > -PLACEMENT_GAP_M and up < h:
+        while d_tab > -PLACEMENT_GAP_M and up < limit:
             up += 0.005
             X = RigidTransform(X_OP.rotation(), X_OP.translation() + up * axis)
             d_obj, d_tab = query.depths(X, q_open)
@@ -412,10 +421,12 @@ def transfer_grasp(grasp_type: str, demo_name: str, model: str, posture16, dims,
     human_palm_down, human_fingers_in_contact, human_epsilon, human_grip_force_N,
     finger_tip_distance_m, thumb_tip_distance_m (nearest prosthesis path point to the human tip)
     """
-    from drake_prosthesis.grasp_db.human_grasp_db import prosthesis_closing_paths
-    from drake_prosthesis.plant.forearm import pose_to_list
-    from drake_prosthesis.plant.human_hand import GLOVE_JOINTS_16, HumanHand, human_from_glove
+    from drake_prosthesis.plant.forearm import object_pose, pose_to_list
+    from drake_prosthesis.plant.human_hand import (GLOVE_JOINTS_16, HUMAN_FROM_GLOVE, HUMAN_JOINTS_22, LOWER_22,
+                                                   UPPER_22, HumanHand, human_from_glove)
+    from drake_prosthesis.plant.objects import get_object
     from drake_prosthesis.simulation.human_station import soft_synergy_grasp
+    from drake_prosthesis.simulation.scenario import ObjectPlacement
     from drake_prosthesis.study.human_grasps import soft_reference
     from drake_prosthesis.synergies.prosthesis_mapping import posture_to_motor_targets
 
@@ -425,8 +436,6 @@ def transfer_grasp(grasp_type: str, demo_name: str, model: str, posture16, dims,
     if q16.shape != (len(GLOVE_JOINTS_16),) or not np.all(np.isfinite(q16)):
         raise UserError(f"posture16: expected {len(GLOVE_JOINTS_16)} finite glove angles, got shape {q16.shape}")
     L = dims.hand_length
-    from drake_prosthesis.plant.human_hand import HUMAN_FROM_GLOVE, HUMAN_JOINTS_22, LOWER_22, UPPER_22
-
     raw = q16 @ HUMAN_FROM_GLOVE.T  # before human_from_glove clips it to the limits
     out = np.maximum(LOWER_22 - raw, raw - UPPER_22)
     if out.max() > LIMIT_TOLERANCE_RAD:
@@ -438,12 +447,12 @@ def transfer_grasp(grasp_type: str, demo_name: str, model: str, posture16, dims,
     g = soft_synergy_grasp(model, place.X_OH, soft_reference(q22), L, time_step=time_step,
                            start_posture=place.preshape, table=True)
     tips = HumanHand(L).fingertips(g.posture)
-    paths = prosthesis_closing_paths(dims.size)
+    paths = closing_paths(dims.size)
     c_H, g_P = grasp_centres(grasp_type, place, tips, g.fingers_in_contact, dims, paths)
     X_OP = prosthesis_palm_pose(place.X_OH, c_H, g_P)
     if place.across_axis_O is not None:
         X_OP = square_to_axis(X_OP, g_P, place.across_axis_O)
-    X_OP, p_overlap, p_up = clear_prosthesis(model, X_OP, dims, place.across_axis_O, place.grasp_point_H)
+    X_OP, p_overlap, p_up = clear_prosthesis(model, X_OP, dims, place.across_axis_O)
     X_HP = place.X_OH.inverse() @ X_OP
     tip_map = fingertip_motor_targets(tips, g.fingers_in_contact, X_HP, paths)
     if mapping == "fingertip":
@@ -452,11 +461,7 @@ def transfer_grasp(grasp_type: str, demo_name: str, model: str, posture16, dims,
         thumb, fingers = posture_to_motor_targets(q16)
     m = soft_synergy_margin(dims)
     t_target, f_target = min(1.0, thumb + m["thumb"]), min(1.0, fingers + m["fingers"])
-    from pydrake.math import RigidTransform
-
-    from drake_prosthesis.plant.objects import get_object
-
-    X_WO = RigidTransform([0.0, 0.0, get_object(model).height / 2])  # standing on the table top
+    X_WO = object_pose(ObjectPlacement(name=model), get_object(model))  # as the evaluation places it
     rise = sweep_rise(X_WO @ X_OP, t_target, f_target, paths, dims)
     return {
         "palm_pose": pose_to_list(X_OP), "mapping": mapping, "close_rise_m": rise,
