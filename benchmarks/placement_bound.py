@@ -9,9 +9,10 @@ simulated outcome* would reach. That is an oracle (it picks with the result), so
 placement rule of this kind can do; it is never used to place a grasp.
 
     .venv/bin/python benchmarks/placement_bound.py out/generated_grasps [--workers 2] [--out bound.json]
-        [--tilt-deg 20] [--keys cylindrical/spoon/training/0 ...]
+        [--tilt-deg 20] [--keys cylindrical/spoon/training/0 ...] [--contact-mode fidelity]
 
-The evaluation's config (contact mode, step, seed) is read from the folder's ``run_config.json``.
+The evaluation's config (contact mode, step, seed) is read from the folder's ``run_config.json``;
+``--contact-mode`` simulates the grid in the other mode instead (at the evaluation's default step).
 """
 
 from __future__ import annotations
@@ -91,10 +92,15 @@ def main() -> None:
                     help="instead of the distal shifts, tilt the palm by this much about its x and y axes "
                          "through the grasp centre (-T, 0, T each)")
     ap.add_argument("--keys", nargs="*", default=None, help="only these grasps (their keys in grasps.jsonl)")
+    ap.add_argument("--contact-mode", choices=("fast", "fidelity"), default=None,
+                    help="simulate the grid in this contact mode (default: the evaluation's; its own step)")
     args = ap.parse_args()
     folder = Path(args.folder)
     rows = [json.loads(line) for line in (folder / "grasps.jsonl").read_text().splitlines() if line.strip()]
     config = json.loads((folder / "run_config.json").read_text())["config"]
+    override = bool(args.contact_mode) and args.contact_mode != config.get("contact_mode")
+    if override:
+        config = {**config, "contact_mode": args.contact_mode, "time_step": None}
     if config.get("placement") != "human":
         sys.exit(f"{folder}: the bound is for the human placement (placement: {config.get('placement')})")
     lost = [r for r in rows if r["score"] < 4 and r.get("palm_pose") and (args.keys is None or r["key"] in args.keys)]
@@ -117,7 +123,9 @@ def main() -> None:
         best = f"best {b['score']} ({where})" if b["score"] > r["score"] else "no pose of the grid does better"
         print(f"  {r['key']:42s} {r['score']} -> {best}   grid {scores}")
     print(f"the transferred placement: {total}/{n} ({100 * total / n:.1f} %); the best shift per grasp "
-          f"(an oracle): {bound}/{n} ({100 * bound / n:.1f} %)")
+          f"(an oracle): {bound}/{n} ({100 * bound / n:.1f} %)"
+          + (f" (the grid in {config['contact_mode']}, the other grasps' scores as the folder's run has them)"
+             if override else ""))
     if args.out:
         Path(args.out).write_text(json.dumps({"points": total, "bound": bound, "max": n, "grasps": results}, indent=1))
 
